@@ -1,0 +1,18 @@
+# mdqn_core: config loading (yaml-cpp), logging (spdlog), progress; later the agent and trainer.
+add_library(mdqn_core
+  config_error.cpp
+  config_reader.cpp
+  config_yaml_models.cpp
+  config_yaml_replay.cpp
+  experiment_config.cpp
+  logging.cpp
+  progress.cpp
+)
+add_library(mdqn::core ALIAS mdqn_core)
+target_include_directories(mdqn_core PUBLIC ${PROJECT_SOURCE_DIR})
+# yaml-cpp is PUBLIC: core/config_reader.h exposes YAML::Node in ConfigLayer. spdlog is PRIVATE and
+# linked before torch so Debian's fmt headers win over the fmt bundled in PyTorch 2.x.
+target_link_libraries(mdqn_core
+  PRIVATE spdlog::spdlog
+  PUBLIC yaml-cpp::yaml-cpp mdqn::envs mdqn::replay mdqn::models)
+mdqn_set_warnings(mdqn_core)

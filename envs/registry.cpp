@@ -1,0 +1,37 @@
+#include "envs/registry.h"
+
+#include <functional>
+#include <map>
+#include <stdexcept>
+
+namespace mdqn::envs {
+
+namespace {
+using Factory = std::function<std::unique_ptr<Env>(const EnvOptions&)>;
+
+// One line per env; the env headers are included above as envs land.
+const std::map<std::string, Factory>& factories() {
+  static const std::map<std::string, Factory> table = {
+  };
+  return table;
+}
+}  // namespace
+
+std::unique_ptr<Env> make(const std::string& id, const EnvOptions& options) {
+  const auto& table = factories();
+  auto it = table.find(id);
+  if (it == table.end()) {
+    std::string known;
+    for (const auto& kv : table) known += (known.empty() ? "" : ", ") + kv.first;
+    throw std::invalid_argument("unknown env id '" + id + "'; registered ids: " + (known.empty() ? "(none)" : known));
+  }
+  return it->second(options);
+}
+
+std::vector<std::string> registered_ids() {
+  std::vector<std::string> ids;
+  for (const auto& kv : factories()) ids.push_back(kv.first);
+  return ids;
+}
+
+}  // namespace mdqn::envs

@@ -1,0 +1,18 @@
+#pragma once
+// Env registry: upstream ids -> factories. Registration lives here, not in the env files (envpool).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "envs/env.h"
+
+namespace mdqn::envs {
+
+/// Creates the env registered as `id` with upstream-named options. An unknown id throws
+/// std::invalid_argument listing the known ids; bad options throw EnvOptionError.
+std::unique_ptr<Env> make(const std::string& id, const EnvOptions& options = {});
+
+/// Registered ids, sorted.
+std::vector<std::string> registered_ids();
+
+}  // namespace mdqn::envs

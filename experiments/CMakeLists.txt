@@ -1,0 +1,23 @@
+# mdqn_experiments: the CLI, sweep runner, statistics, tables, benchmarks; and the `mdqn` binary.
+add_library(mdqn_experiments
+  cli/run_cli.cpp
+  cli/cmd_version.cpp
+  cli/cmd_config.cpp
+  cli/cmd_bench.cpp
+  bench/bench_report.cpp
+  bench/bench_blas.cpp
+)
+add_library(mdqn::experiments ALIAS mdqn_experiments)
+target_include_directories(mdqn_experiments PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mdqn_experiments PRIVATE MDQN_VERSION="${PROJECT_VERSION}")
+target_link_libraries(mdqn_experiments PUBLIC mdqn::core CLI11::CLI11 box2d::box2d)
+if(MDQN_HAVE_OPENCV)
+  target_link_libraries(mdqn_experiments PRIVATE ${OpenCV_LIBS})
+endif()
+mdqn_set_warnings(mdqn_experiments)
+
+add_executable(mdqn apps/mdqn_main.cpp)
+target_link_libraries(mdqn PRIVATE mdqn::experiments)
+mdqn_set_warnings(mdqn)
+# The binary sits at the top of the build tree: build/mdqn.
+set_target_properties(mdqn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,108 @@
+#include "experiments/bench/bench_report.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace mdqn::experiments {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+BenchRow time_ms(const std::string& name, int repeats, int warmup, const std::function<void()>& fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> ms;
+  ms.reserve(static_cast<size_t>(repeats));
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  BenchRow row{name, median(ms), *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()),
+               "ms", repeats};
+  return row;
+}
+
+void print_report(const BenchReport& r) {
+  std::cout << "\n== " << r.title << " ==\n";
+  for (const auto& n : r.notes) std::cout << "  " << n << "\n";
+  size_t w = 4;
+  for (const auto& row : r.rows) w = std::max(w, row.name.size());
+  for (const auto& q : r.ratios) w = std::max(w, q.name.size());
+  std::cout << "  " << std::left << std::setw(static_cast<int>(w)) << "name" << "  " << std::right << std::setw(12)
+            << "median" << std::setw(12) << "min" << std::setw(12) << "max" << "  unit (n)\n";
+  for (const auto& row : r.rows) {
+    std::cout << "  " << std::left << std::setw(static_cast<int>(w)) << row.name << "  " << std::right << std::setw(12)
+              << std::setprecision(4) << std::fixed << row.median << std::setw(12) << row.min << std::setw(12)
+              << row.max << "  " << row.unit << " (" << row.samples << ")\n";
+  }
+  for (const auto& q : r.ratios) {
+    std::cout << "  " << std::left << std::setw(static_cast<int>(w)) << q.name << "  " << std::right << std::setw(12)
+              << std::setprecision(2) << q.value << "x";
+    if (!q.target.empty()) std::cout << "   target " << q.target << (q.met ? "  [met]" : "  [NOT met]");
+    std::cout << "\n";
+  }
+  std::cout.unsetf(std::ios::fixed);
+}
+
+namespace {
+std::string esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (c == '\n') { o += "\\n"; continue; }
+    o += c;
+  }
+  return "\"" + o + "\"";
+}
+std::string num(double v) {
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+}  // namespace
+
+void write_json(const std::vector<BenchReport>& reports, const std::string& path) {
+  std::ostringstream os;
+  os << "{\"benchmarks\": [";
+  for (size_t i = 0; i < reports.size(); ++i) {
+    const auto& r = reports[i];
+    os << (i ? ",\n " : "\n ") << "{\"title\": " << esc(r.title) << ", \"notes\": [";
+    for (size_t j = 0; j < r.notes.size(); ++j) os << (j ? ", " : "") << esc(r.notes[j]);
+    os << "], \"rows\": [";
+    for (size_t j = 0; j < r.rows.size(); ++j) {
+      const auto& row = r.rows[j];
+      os << (j ? ", " : "") << "{\"name\": " << esc(row.name) << ", \"median\": " << num(row.median)
+         << ", \"min\": " << num(row.min) << ", \"max\": " << num(row.max) << ", \"unit\": " << esc(row.unit)
+         << ", \"samples\": " << row.samples << "}";
+    }
+    os << "], \"ratios\": [";
+    for (size_t j = 0; j < r.ratios.size(); ++j) {
+      const auto& q = r.ratios[j];
+      os << (j ? ", " : "") << "{\"name\": " << esc(q.name) << ", \"value\": " << num(q.value)
+         << ", \"target\": " << esc(q.target) << ", \"met\": " << (q.met ? "true" : "false") << "}";
+    }
+    os << "]}";
+  }
+  os << "\n]}\n";
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << os.str();
+    if (!f) throw std::runtime_error("error writing " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace mdqn::experiments

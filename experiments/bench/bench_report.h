@@ -1,0 +1,51 @@
+#pragma once
+// Results of one `mdqn bench <what>`: named medians and side-by-side ratios, printed as a table and
+// optionally written as JSON so runs can be compared across machines and commits.
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace mdqn::experiments {
+
+/// One measured quantity: the median over `samples` repeats (plus min/max for spread).
+struct BenchRow {
+  std::string name;      ///< "fused fwd+bwd (64,256,8,32)"
+  double median = 0;     ///< in `unit`
+  double min = 0;
+  double max = 0;
+  std::string unit;      ///< "ms", "GFLOP/s", "updates/s"
+  int samples = 0;
+};
+
+/// A ratio between two rows measured in the same run (e.g. reference / fused).
+struct BenchRatio {
+  std::string name;      ///< "fused speed-up over reference"
+  double value = 0;
+  std::string target;    ///< "> 20x", or "" when there is none
+  bool met = true;
+};
+
+struct BenchReport {
+  std::string title;
+  std::vector<std::string> notes;  ///< machine, allocator, threads...
+  std::vector<BenchRow> rows;
+  std::vector<BenchRatio> ratios;
+};
+
+/// Options common to every benchmark.
+struct BenchOptions {
+  int repeats = 20;      ///< measured repeats per row (after warm-up)
+  bool quick = false;    ///< smaller shapes / fewer repeats, for CI smoke runs
+};
+
+/// Times `fn` `repeats` times after `warmup` calls; returns a row in milliseconds.
+BenchRow time_ms(const std::string& name, int repeats, int warmup, const std::function<void()>& fn);
+
+/// Median of a sample (copies and sorts).
+double median(std::vector<double> v);
+
+void print_report(const BenchReport& r);
+/// JSON: {"benchmarks": [{"title", "notes", "rows", "ratios"}...]}; written atomically.
+void write_json(const std::vector<BenchReport>& reports, const std::string& path);
+
+}  // namespace mdqn::experiments

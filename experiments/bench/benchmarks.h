@@ -1,0 +1,22 @@
+#pragma once
+// The benchmark suite behind `mdqn bench <what>`: one entry per benchmark, run alone or by `all`.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "experiments/bench/bench_report.h"
+
+namespace mdqn::experiments {
+
+struct Benchmark {
+  std::string name;         ///< subcommand name: blas, scan, replay, env, train
+  std::string description;  ///< one line for --help
+  std::function<std::vector<BenchReport>(const BenchOptions&)> run;
+};
+
+/// Every benchmark, in the order `mdqn bench all` runs them.
+const std::vector<Benchmark>& benchmarks();
+
+std::vector<BenchReport> bench_blas(const BenchOptions& o);
+
+}  // namespace mdqn::experiments

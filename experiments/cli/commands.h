@@ -1,0 +1,20 @@
+#pragma once
+// Subcommand registration for the `mdqn` binary. Each add_* registers one subcommand (with its
+// --help text) on the app; the callback runs the command and sets the exit code.
+#include <CLI/CLI.hpp>
+
+namespace mdqn::experiments {
+
+/// Exit codes: 0 ok, 1 runtime failure, 2 bad input (config, arguments).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+void add_version_command(CLI::App& app, int& exit_code);
+void add_config_command(CLI::App& app, int& exit_code);
+void add_bench_command(CLI::App& app, int& exit_code);
+
+/// Parses argv and runs the chosen subcommand; returns the process exit code.
+int run_cli(int argc, char** argv);
+
+}  // namespace mdqn::experiments

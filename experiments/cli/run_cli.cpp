@@ -1,0 +1,40 @@
+#include <iostream>
+
+#include "core/config_error.h"
+#include "core/logging.h"
+#include "experiments/cli/commands.h"
+
+namespace mdqn::experiments {
+
+int run_cli(int argc, char** argv) {
+  CLI::App app{"mdqn: deep Q-learning with sequence encoders (Mamba, LSTM, Transformer, DQN) in C++/LibTorch.\n"
+               "Reproduces 'Latent Mamba-DQN' (Ryu, Sohn, Kim, Appl. Sci. 2025). See README.md and docs/."};
+  app.require_subcommand(1);
+  std::string level = "info";
+  app.add_option("--log-level", level, "console log level: trace, debug, info, warn, error, off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  int exit_code = kExitOk;
+  add_version_command(app, exit_code);
+  add_config_command(app, exit_code);
+  add_bench_command(app, exit_code);
+  app.parse_complete_callback([&] { core::log::set_level(core::log::parse_level(level)); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitBadInput;
+  } catch (const core::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    std::cerr << e.issues().size() << (e.issues().size() == 1 ? " problem" : " problems") << " found\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return exit_code;
+}
+
+}  // namespace mdqn::experiments

@@ -1,0 +1,16 @@
+# One Catch2 (v2) test binary per library, every case registered with ctest.
+add_library(mdqn_test_main STATIC support/catch_main.cpp)
+target_link_libraries(mdqn_test_main PUBLIC Catch2::Catch2)
+target_include_directories(mdqn_test_main PUBLIC ${PROJECT_SOURCE_DIR})
+
+# mdqn_add_test_binary(<name> <library> SOURCES ...): builds <name>, links the library under test.
+function(mdqn_add_test_binary name lib)
+  cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE mdqn_test_main ${lib})
+  target_compile_definitions(${name} PRIVATE MDQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  mdqn_set_warnings(${name})
+  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(core)

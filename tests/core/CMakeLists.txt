@@ -1,0 +1,5 @@
+mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
+  config_reader_test.cpp
+  experiment_config_test.cpp
+  progress_test.cpp
+)
