@@ -5,6 +5,7 @@ add_library(mdqn_experiments
   cli/cmd_config.cpp
   cli/cmd_bench.cpp
   bench/bench_report.cpp
+  bench/benchmarks.cpp
   bench/bench_blas.cpp
 )
 add_library(mdqn::experiments ALIAS mdqn_experiments)

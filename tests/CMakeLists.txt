@@ -13,4 +13,9 @@ function(mdqn_add_test_binary name lib)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600)
 endfunction()
 
-add_subdirectory(core)
+# Each library's tests live in tests/<lib>/ (mirroring the source tree).
+foreach(lib core models replay envs experiments)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
+    add_subdirectory(${lib})
+  endif()
+endforeach()

@@ -18,11 +18,4 @@ std::vector<BenchReport> bench_blas(const BenchOptions& o) {
   return {r};
 }
 
-const std::vector<Benchmark>& benchmarks() {
-  static const std::vector<Benchmark> all = {
-      {"blas", "which BLAS is loaded and matmul GFLOP/s", bench_blas},
-  };
-  return all;
-}
-
 }  // namespace mdqn::experiments

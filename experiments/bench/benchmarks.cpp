@@ -1,0 +1,13 @@
+// The list behind `mdqn bench <what>` and `mdqn bench all`: one line per benchmark.
+#include "experiments/bench/benchmarks.h"
+
+namespace mdqn::experiments {
+
+const std::vector<Benchmark>& benchmarks() {
+  static const std::vector<Benchmark> all = {
+      {"blas", "which BLAS is loaded and matmul GFLOP/s", bench_blas},
+  };
+  return all;
+}
+
+}  // namespace mdqn::experiments
