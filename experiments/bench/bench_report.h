@@ -36,6 +36,9 @@ struct BenchReport {
 struct BenchOptions {
   int repeats = 20;      ///< measured repeats per row (after warm-up)
   bool quick = false;    ///< smaller shapes / fewer repeats, for CI smoke runs
+  std::string env;       ///< --env ID for env/train benchmarks ("" = each benchmark's default set)
+  std::string model;     ///< --model KIND for the train benchmark ("" = every kind)
+  bool vs_python = false;///< also run the Python reference in the same invocation and print ratios
 };
 
 /// Times `fn` `repeats` times after `warmup` calls; returns a row in milliseconds.
