@@ -1,1 +1,79 @@
+#include "core/experiment_config.h"
 
+#include <catch2/catch.hpp>
+
+#include "tests/support/temp_dir.h"
+
+using mdqn::core::ConfigError;
+using mdqn::core::load_experiment;
+
+namespace {
+std::string error_of(const std::string& file, const std::vector<std::string>& overrides = {}) {
+  try {
+    load_experiment(file, overrides);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("Experiment config: an empty mapping gives the documented defaults", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto f = dir.write("d.yaml", "run: {}\n");
+  const auto c = load_experiment(f);
+  CHECK(c.env.id == "highway-fast-v0");
+  CHECK(c.model.encoder == "mamba");
+  CHECK(c.agent.sequence_length == 8);
+  CHECK(c.replay.sampler == "prioritized");
+}
+
+TEST_CASE("Experiment config: three mistakes are all reported with file:line", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto f = dir.write("three.yaml", "agent:\n  lr: -0.1\n  batch_sise: 64\nmodel:\n  encoder: gru\n");
+  CHECK(error_of(f) ==
+        f + ":5: model.encoder: expected one of {dqn, lstm, transformer, mamba}, got 'gru'\n" +
+        f + ":2: agent.lr: expected a number in (0, 10), got '-0.1'\n" +
+        f + ":3: agent.batch_sise: unknown key (known keys here: adam_eps, amsgrad, batch_size, double_dqn, "
+            "eps_decay_steps, eps_end, eps_start, gamma, grad_clip, gradient_steps, huber_delta, "
+            "learning_starts, lr, optimizer, sequence_length, target_update, tau, train_freq, weight_decay)");
+}
+
+TEST_CASE("Experiment config: unknown sections and cross-field rules", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto f = dir.write("x.yaml", "agnet: {}\nagent: {eps_start: 0.1, eps_end: 0.5}\n");
+  const std::string msg = error_of(f);
+  CHECK_THAT(msg, Catch::Contains(f + ":2: agent.eps_end: expected eps_end <= eps_start"));
+  CHECK_THAT(msg, Catch::Contains(f + ":1: agnet: unknown key"));
+  const auto t = dir.write("t.yaml", "model: {d_model: 100, transformer: {n_heads: 8}}\n");
+  CHECK_THAT(error_of(t), Catch::Contains("model.transformer.n_heads: expected a divisor of model.d_model (100), got 8"));
+}
+
+TEST_CASE("Experiment config: env ids and options are checked by the env", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto f = dir.write("e.yaml", "env:\n  id: NoSuchEnv-v0\n");
+  CHECK_THAT(error_of(f), Catch::Contains(f + ":2: env.id: unknown env id 'NoSuchEnv-v0'"));
+  const auto o = dir.write("o.yaml", "env:\n  id: highway-fast-v0\n  options:\n    lanes_cont: 3\n");
+  CHECK_THAT(error_of(o), Catch::Contains(f.substr(0, f.size() - 6) + "o.yaml:4: env.options.lanes_cont: unknown option"));
+}
+
+TEST_CASE("Experiment config: --set overrides win and are validated", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto f = dir.write("s.yaml", "agent: {lr: 0.001}\n");
+  const auto c = load_experiment(f, {"agent.lr=0.01", "model.encoder=lstm"});
+  CHECK(c.agent.lr == 0.01);
+  CHECK(c.model.encoder == "lstm");
+  CHECK(error_of(f, {"agent.gamma=2"}) == "--set agent.gamma=2: agent.gamma: expected a number in [0, 1], got '2'");
+}
+
+TEST_CASE("Experiment config: the resolved YAML loads back to the same config", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto f = dir.write("r.yaml", "agent: {lr: 0.00063, gamma: 0.99}\nmodel: {encoder: transformer}\n"
+                                     "env: {id: highway-fast-v0, options: {vehicles_count: 10}}\n");
+  const auto a = load_experiment(f);
+  const auto resolved = dir.write("resolved.yaml", mdqn::core::to_yaml(a));
+  const auto b = load_experiment(resolved);
+  CHECK(mdqn::core::to_yaml(b) == mdqn::core::to_yaml(a));
+  CHECK(b.agent.lr == a.agent.lr);
+  CHECK(b.env.options.at("vehicles_count") == "10");
+}

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs dependencies, builds, and runs the whole test suite: every Catch2 case through ctest, then
+# the parity checks against the upstream Python environments in .venv. `.ci/run` calls exactly this.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bash scripts/setup-deps.sh
+bash scripts/build.sh
+build="${MDQN_BUILD_DIR:-$root/build}"
+
+echo "== unit tests (ctest) =="
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)" ${MDQN_CTEST_ARGS:-}
+
+echo "== command-line checks =="
+bash scripts/cli_checks.sh "$build/mdqn"
+
+# Parity against the real upstream envs (each script exits non-zero on a mismatch).
+shopt -s nullglob
+parity=(scripts/parity/check_*.sh)
+for p in "${parity[@]}"; do
+  echo "== parity: $p =="
+  bash "$p" "$build"
+done
+echo "scripts/test.sh: all checks passed"
