@@ -1,0 +1,75 @@
+#include "core/checkpoint.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/run_files.h"
+
+namespace mdqn::core {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string state_text(const TrainerState& s) {
+  std::ostringstream os;
+  os << std::setprecision(17) << "mdqn-checkpoint 1\n"
+     << s.step << ' ' << s.episode << ' ' << s.updates << '\n'
+     << s.smoothed_return << ' ' << s.smoothed_td << ' ' << s.have_smoothed_return << ' ' << s.have_smoothed_td << '\n'
+     << s.td_sum << ' ' << s.td_count << '\n'
+     << s.summary_return_sum << ' ' << s.summary_td_sum << ' ' << s.summary_episodes << ' ' << s.summary_td_episodes << '\n'
+     << (std::isnan(s.last_eval_return) ? std::string("nan") : std::to_string(s.last_eval_return)) << ' ' << s.wall_seconds << '\n'
+     << s.rng << '\n';
+  return os.str();
+}
+
+void parse_state(const std::string& path, TrainerState& s) {
+  std::ifstream in(path);
+  std::string magic, eval;
+  int version = 0;
+  in >> magic >> version;
+  if (magic != "mdqn-checkpoint" || version != 1) throw std::runtime_error(path + ": not an mdqn checkpoint (version 1)");
+  in >> s.step >> s.episode >> s.updates >> s.smoothed_return >> s.smoothed_td >> s.have_smoothed_return >>
+      s.have_smoothed_td >> s.td_sum >> s.td_count >> s.summary_return_sum >> s.summary_td_sum >> s.summary_episodes >>
+      s.summary_td_episodes >> eval >> s.wall_seconds >> s.rng;
+  if (!in) throw std::runtime_error(path + ": truncated or corrupt checkpoint state");
+  s.last_eval_return = eval == "nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(eval);
+}
+}  // namespace
+
+void save_checkpoint(const std::string& run_dir, const TrainerState& state, models::QNetwork& online,
+                     models::QNetwork& target, torch::optim::Optimizer& optimizer, const replay::ReplayBuffer& replay) {
+  const fs::path dir = fs::path(run_dir) / "checkpoint";
+  const fs::path fresh = fs::path(run_dir) / "checkpoint.new";
+  const fs::path old = fs::path(run_dir) / "checkpoint.old";
+  fs::remove_all(fresh);
+  fs::create_directories(fresh);
+  torch::save(online, (fresh / "online.pt").string());
+  torch::save(target, (fresh / "target.pt").string());
+  torch::save(optimizer, (fresh / "optimizer.pt").string());
+  replay.save((fresh / "replay.bin").string());
+  // state.txt is written last: a checkpoint folder without it is incomplete and never used.
+  write_file_atomic((fresh / "state.txt").string(), state_text(state));
+  fs::remove_all(old);
+  if (fs::exists(dir)) fs::rename(dir, old);
+  fs::rename(fresh, dir);
+  fs::remove_all(old);
+}
+
+bool load_checkpoint(const std::string& run_dir, TrainerState& state, models::QNetwork& online,
+                     models::QNetwork& target, torch::optim::Optimizer& optimizer, replay::ReplayBuffer& replay) {
+  fs::path dir = fs::path(run_dir) / "checkpoint";
+  // A kill between the two renames of save_checkpoint leaves only checkpoint.old (complete).
+  if (!fs::exists(dir / "state.txt")) dir = fs::path(run_dir) / "checkpoint.old";
+  if (!fs::exists(dir / "state.txt")) return false;
+  parse_state((dir / "state.txt").string(), state);
+  torch::load(online, (dir / "online.pt").string());
+  torch::load(target, (dir / "target.pt").string());
+  torch::load(optimizer, (dir / "optimizer.pt").string());
+  replay.load((dir / "replay.bin").string());
+  return true;
+}
+
+}  // namespace mdqn::core

@@ -1,0 +1,66 @@
+#include "core/learner.h"
+
+namespace mdqn::core {
+
+namespace {
+std::unique_ptr<torch::optim::Optimizer> make_optimizer(const AgentConfig& c, models::QNetwork& net) {
+  if (c.optimizer == "adamw") {
+    torch::optim::AdamWOptions o(c.lr);
+    o.weight_decay(c.weight_decay).eps(c.adam_eps).amsgrad(c.amsgrad);
+    return std::make_unique<torch::optim::AdamW>(net->parameters(), o);
+  }
+  torch::optim::AdamOptions o(c.lr);
+  o.eps(c.adam_eps).amsgrad(c.amsgrad);
+  return std::make_unique<torch::optim::Adam>(net->parameters(), o);
+}
+}  // namespace
+
+Learner::Learner(const AgentConfig& cfg, models::QNetwork online, models::QNetwork target, torch::Device device)
+    : cfg_(cfg), online_(std::move(online)), target_(std::move(target)), device_(device) {
+  target_->eval();
+  for (auto& p : target_->parameters()) p.set_requires_grad(false);
+  optimizer_ = make_optimizer(cfg_, online_);
+}
+
+UpdateStats Learner::update(const replay::Batch& b) {
+  online_->train();
+  // Both batches of sequences go through the networks with the CURRENT weights (FSSR).
+  torch::Tensor q_all = online_->forward(b.obs);
+  torch::Tensor q = q_all.gather(1, b.actions.unsqueeze(1)).squeeze(1);
+  torch::Tensor target;
+  {
+    torch::NoGradGuard no_grad;
+    torch::Tensor next_q;
+    if (cfg_.double_dqn) {
+      torch::Tensor best = online_->forward(b.next_obs).argmax(1, /*keepdim=*/true);
+      next_q = target_->forward(b.next_obs).gather(1, best).squeeze(1);
+    } else {
+      next_q = std::get<0>(target_->forward(b.next_obs).max(1));
+    }
+    target = b.rewards + b.bootstrap * next_q;
+  }
+  torch::Tensor td = q - target;
+  torch::Tensor per_sample = torch::huber_loss(q, target, at::Reduction::None, cfg_.huber_delta);
+  torch::Tensor loss = (b.weights * per_sample).mean();
+  optimizer_->zero_grad();
+  loss.backward();
+  UpdateStats s;
+  if (cfg_.grad_clip > 0) {
+    s.grad_norm = torch::nn::utils::clip_grad_norm_(online_->parameters(), cfg_.grad_clip);
+  } else {
+    double sq = 0;
+    for (const auto& p : online_->parameters())
+      if (p.grad().defined()) sq += p.grad().pow(2).sum().item<double>();
+    s.grad_norm = std::sqrt(sq);
+  }
+  optimizer_->step();
+  s.loss = loss.item<double>();
+  s.mean_q = q.mean().item<double>();
+  torch::Tensor abs_td = td.detach().abs().to(torch::kCPU, torch::kDouble).contiguous();
+  s.abs_td.assign(abs_td.data_ptr<double>(), abs_td.data_ptr<double>() + abs_td.numel());
+  return s;
+}
+
+void Learner::sync_target() { models::copy_parameters(*online_, *target_, cfg_.tau); }
+
+}  // namespace mdqn::core

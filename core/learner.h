@@ -1,0 +1,41 @@
+#pragma once
+// The DQN learner with full-state-sequence replay (FSSR): every sampled sequence is re-encoded by the
+// current online network and by the target network at each update (architecture.md §2).
+#include <memory>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "core/agent_config.h"
+#include "models/q_network.h"
+#include "replay/replay_buffer.h"
+
+namespace mdqn::core {
+
+/// What one gradient step produced.
+struct UpdateStats {
+  double loss = 0.0;             ///< IS-weighted mean Huber loss
+  double grad_norm = 0.0;        ///< global grad norm before clipping
+  double mean_q = 0.0;
+  std::vector<double> abs_td;    ///< |q - target| per sample, for update_priorities
+};
+
+class Learner {
+ public:
+  Learner(const AgentConfig& cfg, models::QNetwork online, models::QNetwork target, torch::Device device);
+  /// One update: Huber(q - target) weighted by batch.weights, grad-norm clipping, optimizer step.
+  UpdateStats update(const replay::Batch& batch);
+  /// target <- online (tau = 1) or Polyak with tau.
+  void sync_target();
+  torch::optim::Optimizer& optimizer() { return *optimizer_; }
+  models::QNetwork& online() { return online_; }
+  models::QNetwork& target() { return target_; }
+
+ private:
+  AgentConfig cfg_;
+  models::QNetwork online_, target_;
+  torch::Device device_;
+  std::unique_ptr<torch::optim::Optimizer> optimizer_;
+};
+
+}  // namespace mdqn::core

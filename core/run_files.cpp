@@ -1,0 +1,121 @@
+#include "core/run_files.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace mdqn::core {
+
+namespace fs = std::filesystem;
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const fs::path target(path);
+  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + tmp.string());
+  size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
+    if (n <= 0) {
+      ::close(fd);
+      throw std::runtime_error("error writing " + tmp.string());
+    }
+    off += static_cast<size_t>(n);
+  }
+  ::fsync(fd);
+  ::close(fd);
+  fs::rename(tmp, target);
+}
+
+namespace {
+std::string quote(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os << std::setprecision(17) << v;
+  return os.str();
+}
+}  // namespace
+
+std::string RunSummary::to_json() const {
+  std::ostringstream os;
+  os << "{\"env\": " << quote(env) << ", \"model\": " << quote(model) << ", \"variant\": " << quote(variant)
+     << ", \"clip\": " << number(clip) << ", \"seed\": " << seed << ",\n \"steps\": " << steps << ", \"metrics\": {";
+  bool first = true;
+  for (const auto& kv : metrics) {
+    os << (first ? "" : ", ") << quote(kv.first) << ": " << number(kv.second);
+    first = false;
+  }
+  os << "},\n \"wall_seconds\": " << number(wall_seconds) << "}\n";
+  return os.str();
+}
+
+const char* MetricsCsv::header() {
+  return "step,episode,episode_return,smoothed_return,episode_length,td_loss,smoothed_td_loss,epsilon,beta,sps";
+}
+
+MetricsCsv::MetricsCsv(std::string path) : path_(std::move(path)) {
+  if (!fs::exists(path_) || fs::file_size(path_) == 0) {
+    std::ofstream f(path_, std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + path_);
+    f << header() << "\n";
+  }
+}
+
+void MetricsCsv::append(const EpisodeRow& r) {
+  std::ostringstream os;
+  os << std::setprecision(9) << r.step << ',' << r.episode << ',' << r.episode_return << ',' << r.smoothed_return
+     << ',' << r.episode_length << ',';
+  if (std::isfinite(r.td_loss)) os << r.td_loss;
+  os << ',';
+  if (std::isfinite(r.smoothed_td_loss)) os << r.smoothed_td_loss;
+  os << ',' << r.epsilon << ',' << r.beta << ',' << std::setprecision(6) << r.sps << '\n';
+  pending_ += os.str();
+  if (pending_.size() > (1 << 16)) flush();
+}
+
+void MetricsCsv::flush() {
+  if (pending_.empty()) return;
+  std::ofstream f(path_, std::ios::app);
+  if (!f) throw std::runtime_error("cannot append to " + path_);
+  f << pending_;
+  pending_.clear();
+}
+
+void MetricsCsv::truncate_after(const std::string& path, int64_t step) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::string line, kept;
+  bool header_seen = false;
+  while (std::getline(in, line)) {
+    if (!header_seen) {
+      kept += line + "\n";
+      header_seen = true;
+      continue;
+    }
+    if (line.empty()) continue;
+    // A torn last line (killed mid-write) fails to parse and is dropped with the rest.
+    char* end = nullptr;
+    const long long s = std::strtoll(line.c_str(), &end, 10);
+    if (end == line.c_str() || *end != ',' || s > step) break;
+    kept += line + "\n";
+  }
+  in.close();
+  write_file_atomic(path, kept);
+}
+
+}  // namespace mdqn::core

@@ -1,0 +1,49 @@
+#pragma once
+// Files of a run directory (architecture.md §3.4): atomic writes, summary.json, the metrics CSV.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace mdqn::core {
+
+/// Writes `text` to `path` atomically: a temp file in the same folder, fsync, rename. A reader never
+/// sees a half-written file, and a crash leaves the old file (or none).
+void write_file_atomic(const std::string& path, const std::string& text);
+
+/// The per-run result. Keys may be added, never renamed.
+struct RunSummary {
+  std::string env, model, variant;
+  double clip = 0.0;
+  int64_t seed = 0;
+  int64_t steps = 0;
+  std::map<std::string, double> metrics;  ///< mean_smoothed_return, mean_smoothed_td_loss, final_eval_return, ...
+  double wall_seconds = 0.0;
+  std::string to_json() const;
+};
+
+/// One row of metrics.csv (one per finished episode).
+struct EpisodeRow {
+  int64_t step = 0, episode = 0;
+  double episode_return = 0, smoothed_return = 0;
+  int64_t episode_length = 0;
+  double td_loss = 0, smoothed_td_loss = 0;  ///< NaN before learning starts (written empty)
+  double epsilon = 0, beta = 0, sps = 0;
+};
+
+/// Appends rows to <run>/metrics.csv (CleanRL-style column names; header written once).
+class MetricsCsv {
+ public:
+  static const char* header();
+  explicit MetricsCsv(std::string path);
+  void append(const EpisodeRow& row);
+  void flush();
+  /// Keeps only the header and rows with step <= `step` (used on resume from a checkpoint).
+  static void truncate_after(const std::string& path, int64_t step);
+
+ private:
+  std::string path_;
+  std::string pending_;
+};
+
+}  // namespace mdqn::core

@@ -1,0 +1,92 @@
+#include "experiments/sweep/sweep_runner.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include "core/experiment_config.h"
+#include "core/logging.h"
+#include "core/progress.h"
+#include "core/run_files.h"
+
+extern char** environ;
+
+namespace mdqn::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+pid_t spawn_train(const std::string& binary, const PlannedRun& run) {
+  fs::create_directories(run.dir);
+  const std::string config = (fs::path(run.dir) / "config.yaml").string();
+  core::write_file_atomic(config, core::to_yaml(run.config));
+  const std::string log = (fs::path(run.dir) / "stdout.log").string();
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<std::string> args = {binary, "train", config, "--run-dir", run.dir, "--quiet"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, binary.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("cannot start " + binary + " for run " + run.name);
+  return pid;
+}
+}  // namespace
+
+SweepResult run_sweep(const SweepSpec& spec, const std::vector<PlannedRun>& runs, int jobs,
+                      const std::string& mdqn_binary) {
+  if (jobs < 1) throw std::invalid_argument("--jobs: expected an integer >= 1, got " + std::to_string(jobs));
+  fs::create_directories(fs::path(sweep_dir(spec)) / "runs");
+  core::write_file_atomic((fs::path(sweep_dir(spec)) / "sweep.yaml").string(), sweep_yaml(spec));
+  SweepResult result;
+  result.total = static_cast<int>(runs.size());
+  std::vector<const PlannedRun*> todo;
+  for (const auto& r : runs) {
+    if (fs::exists(fs::path(r.dir) / "summary.json")) ++result.skipped;
+    else todo.push_back(&r);
+  }
+  core::log::info("sweep", spec.name + ": " + std::to_string(result.total) + " runs, " +
+                               std::to_string(result.skipped) + " already complete, " + std::to_string(todo.size()) +
+                               " to run with " + std::to_string(jobs) + " job(s)");
+  core::Progress progress("sweep " + spec.name, std::max<int64_t>(1, static_cast<int64_t>(todo.size())), "runs");
+  std::map<pid_t, const PlannedRun*> active;
+  size_t next = 0;
+  int done = 0;
+  while (next < todo.size() || !active.empty()) {
+    while (next < todo.size() && static_cast<int>(active.size()) < jobs) {
+      active[spawn_train(mdqn_binary, *todo[next])] = todo[next];
+      ++next;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) throw std::runtime_error("waitpid failed while running the sweep");
+    auto it = active.find(pid);
+    if (it == active.end()) continue;
+    const PlannedRun* run = it->second;
+    active.erase(it);
+    ++done;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(fs::path(run->dir) / "summary.json")) {
+      ++result.succeeded;
+    } else {
+      ++result.failed;
+      result.failed_runs.push_back(run->name);
+      core::log::error("sweep", run->name + " failed; see " + (fs::path(run->dir) / "stdout.log").string());
+    }
+    progress.update(done, std::to_string(result.failed) + " failed");
+  }
+  progress.finish(std::to_string(result.succeeded) + " ok, " + std::to_string(result.failed) + " failed, " +
+                  std::to_string(result.skipped) + " skipped");
+  return result;
+}
+
+}  // namespace mdqn::experiments

@@ -1,0 +1,21 @@
+#pragma once
+// Runs a planned sweep: each run in its own `mdqn train` child process (isolation, and a crash or
+// kill loses at most that run's progress since its checkpoint), up to `jobs` at a time. Complete
+// runs (summary.json present) are skipped, interrupted ones resume from their checkpoint.
+#include <string>
+#include <vector>
+
+#include "experiments/sweep/sweep_spec.h"
+
+namespace mdqn::experiments {
+
+struct SweepResult {
+  int total = 0, skipped = 0, succeeded = 0, failed = 0;
+  std::vector<std::string> failed_runs;  ///< run names, with their stdout.log holding the error
+};
+
+/// `mdqn_binary`: path of the mdqn executable for the children (normally /proc/self/exe).
+SweepResult run_sweep(const SweepSpec& spec, const std::vector<PlannedRun>& runs, int jobs,
+                      const std::string& mdqn_binary);
+
+}  // namespace mdqn::experiments

@@ -1,0 +1,129 @@
+#include "experiments/sweep/sweep_spec.h"
+
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include "core/config_reader.h"
+#include "core/experiment_config.h"
+
+namespace mdqn::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string clip_text(double c) {
+  std::ostringstream os;
+  os << c;
+  return os.str();
+}
+}  // namespace
+
+SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& extra_overrides) {
+  SweepSpec s;
+  s.file = file;
+  core::ConfigReader root(core::load_config_layers(file));
+  core::ConfigReader r = root.child("sweep");
+  if (!root.has("sweep")) r.add_issue("sweep", "expected a `sweep:` mapping (name, base, models, clips, seeds...)");
+  auto non_empty = [](const std::string& v) { return v.empty() ? std::string("a non-empty string") : std::string(); };
+  r.read("name", s.name, [](const std::string& v) {
+    return v.empty() || v.find('/') != std::string::npos ? std::string("a non-empty name without '/'") : std::string();
+  });
+  r.read("base", s.base, non_empty);
+  r.read("out_dir", s.out_dir, non_empty);
+  r.read("models", s.models);
+  r.read("variants", s.variants);
+  r.read("clips", s.clips);
+  r.read("seeds", s.seeds);
+  r.read("set", s.overrides);
+  {
+    core::ConfigReader ref = r.child("reference");
+    ref.read("model", s.reference_model);
+    ref.read("clip", s.reference_clip, core::non_negative());
+    ref.finish();
+  }
+  for (const auto& m : s.models)
+    if (m != "dqn" && m != "lstm" && m != "transformer" && m != "mamba")
+      r.add_issue("models", "expected models from {dqn, lstm, transformer, mamba}, got '" + m + "'");
+  for (const auto& v : s.variants)
+    if (v != "full" && v != "no_per" && v != "no_encoder" && v != "last_state")
+      r.add_issue("variants", "expected variants from {full, no_per, no_encoder, last_state}, got '" + v + "'");
+  for (double c : s.clips)
+    if (c < 0) r.add_issue("clips", "expected clips >= 0, got " + clip_text(c));
+  for (int64_t seed : s.seeds)
+    if (seed < 0) r.add_issue("seeds", "expected seeds >= 0, got " + std::to_string(seed));
+  if (s.models.empty() || s.variants.empty() || s.clips.empty() || s.seeds.empty())
+    r.add_issue("models", "expected non-empty models, variants, clips and seeds");
+  if (s.name.empty()) r.add_issue("name", "expected a sweep name (missing)");
+  if (s.base.empty()) r.add_issue("base", "expected the base experiment YAML (missing)");
+  r.finish();
+  root.finish();
+  root.throw_if_issues();
+  s.base = (fs::path(file).parent_path() / s.base).string();
+  s.overrides.insert(s.overrides.end(), extra_overrides.begin(), extra_overrides.end());
+  return s;
+}
+
+std::vector<std::string> variant_overrides(const std::string& variant) {
+  if (variant == "no_per") return {"replay.sampler=uniform"};
+  if (variant == "no_encoder") return {"model.encoder=dqn"};
+  if (variant == "last_state") return {"replay.storage=last_state"};
+  return {};
+}
+
+std::string sweep_dir(const SweepSpec& spec) { return (fs::path(spec.out_dir) / spec.name).string(); }
+
+std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
+  const std::vector<core::ConfigLayer> base = core::load_config_layers(spec.base);
+  std::vector<PlannedRun> runs;
+  std::vector<core::ConfigIssue> issues;
+  for (const auto& model : spec.models)
+    for (const auto& variant : spec.variants)
+      for (double clip : spec.clips)
+        for (int64_t seed : spec.seeds) {
+          PlannedRun run;
+          run.overrides = spec.overrides;
+          run.overrides.push_back("model.encoder=" + model);
+          for (const auto& o : variant_overrides(variant)) run.overrides.push_back(o);
+          run.overrides.push_back("run.variant=" + variant);
+          run.overrides.push_back("agent.grad_clip=" + clip_text(clip));
+          run.overrides.push_back("run.seed=" + std::to_string(seed));
+          std::vector<core::ConfigLayer> layers = base;
+          for (const auto& o : run.overrides) layers.push_back(core::parse_override(o));
+          try {
+            run.config = core::decode_experiment(layers);
+          } catch (const core::ConfigError& e) {
+            issues.insert(issues.end(), e.issues().begin(), e.issues().end());
+            continue;
+          }
+          run.name = run.config.env.id + "__" + model + "__" + variant + "__clip" + clip_text(clip) + "__seed" +
+                     std::to_string(seed);
+          for (char& ch : run.name)
+            if (ch == '/') ch = '_';  // ALE/Pong-v5 -> ALE_Pong-v5
+          run.dir = (fs::path(sweep_dir(spec)) / "runs" / run.name).string();
+          run.config.run.name = run.name;
+          run.config.run.out_dir = (fs::path(sweep_dir(spec)) / "runs").string();
+          runs.push_back(std::move(run));
+        }
+  if (!issues.empty()) throw core::ConfigError(issues);
+  return runs;
+}
+
+std::string sweep_yaml(const SweepSpec& s) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "sweep" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << s.name;
+  out << YAML::Key << "base" << YAML::Value << fs::absolute(s.base).lexically_normal().string();
+  out << YAML::Key << "out_dir" << YAML::Value << s.out_dir;
+  out << YAML::Key << "models" << YAML::Value << YAML::Flow << s.models;
+  out << YAML::Key << "variants" << YAML::Value << YAML::Flow << s.variants;
+  out << YAML::Key << "clips" << YAML::Value << YAML::Flow << s.clips;
+  out << YAML::Key << "seeds" << YAML::Value << YAML::Flow << s.seeds;
+  out << YAML::Key << "set" << YAML::Value << YAML::Flow << s.overrides;
+  out << YAML::Key << "reference" << YAML::Value << YAML::BeginMap << YAML::Key << "model" << YAML::Value
+      << s.reference_model << YAML::Key << "clip" << YAML::Value << s.reference_clip << YAML::EndMap;
+  out << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace mdqn::experiments
