@@ -1,0 +1,3 @@
+mdqn_add_test_binary(mdqn_envs_tests mdqn::envs SOURCES
+  numpy_rng_test.cpp
+)
