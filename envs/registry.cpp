@@ -4,6 +4,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "envs/lunar_lander/lunar_lander.h"
+
 namespace mdqn::envs {
 
 namespace {
@@ -12,6 +14,7 @@ using Factory = std::function<std::unique_ptr<Env>(const EnvOptions&)>;
 // One line per env; the env headers are included above as envs land.
 const std::map<std::string, Factory>& factories() {
   static const std::map<std::string, Factory> table = {
+      {"LunarLander-v3", [](const EnvOptions& o) { return std::make_unique<LunarLander>(parse_lunar_lander_options(o)); }},
   };
   return table;
 }
