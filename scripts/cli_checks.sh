@@ -49,7 +49,7 @@ contains "mistake 1 with file:line" "three.yaml:2: agent.lr: expected"
 contains "mistake 2 with file:line" "three.yaml:3: agent.batch_sise: unknown key"
 contains "mistake 3 with file:line" "three.yaml:5: model.encoder: expected one of {dqn, lstm, transformer, mamba}, got 'gru'"
 contains "count of problems" "3 problems found"
-check "bad --set" 2 "$mdqn" config check "$root/experiments/configs/highway_mamba.yaml" --set agent.gamma=2
+check "bad --set" 2 "$mdqn" config check "$root/experiments/configs/highway.yaml" --set agent.gamma=2
 contains "bad --set named" "--set agent.gamma=2: agent.gamma: expected a number in [0, 1], got '2'"
 check "missing file" 2 "$mdqn" config check "$tmp/nope.yaml"
 contains "missing file named" "nope.yaml: cannot open file"

@@ -1,11 +1,12 @@
-# Latent Mamba-DQN on highway-fast-v0: the authors' code settings (shared/specs C.5; docs/reproducing.md).
+# Latent Mamba-DQN on highway-fast-v0 with the authors' code settings (docs/reproducing.md says where
+# they differ from the paper's text: T = 8 here, 10 in the paper). Sweeps swap model.encoder and grad_clip.
 run:
-  name: highway_mamba
+  name: highway
   total_steps: 20000
   seed: 0
   eval_every: 5000
   eval_episodes: 5
-  summary_from_step: 200
+  summary_from_step: 200   # the paper's per-run score: mean smoothed return over steps 200..20000
 env:
   id: highway-fast-v0
 model:
@@ -27,6 +28,8 @@ agent:
   batch_size: 64
   grad_clip: 0.5
   learning_starts: 200
+  train_freq: 1
+  gradient_steps: 1
   target_update: 50
   eps_start: 1.0
   eps_end: 0.01
