@@ -24,6 +24,9 @@ struct ReplayConfig {
   int64_t n_step = 1;                ///< n-step returns, >= 1
   /// Whether a truncated (time-limit) transition bootstraps. The authors treat it as terminal.
   bool bootstrap_truncated = false;
+  /// Element type of the stored observations: "float32" (vectors) or "uint8" (pixel frames, values
+  /// 0..255; batches then come out as uint8 and the network scales them).
+  std::string obs_dtype = "float32";
 };
 
 }  // namespace mdqn::replay

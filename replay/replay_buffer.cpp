@@ -1,0 +1,293 @@
+// ReplayBuffer: validation, episode stream intake, batch assembly, checkpoints (see replay_buffer.h).
+#include "replay/replay_buffer.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+namespace mdqn::replay {
+namespace {
+
+constexpr char kMagic[8] = {'M', 'D', 'Q', 'N', 'R', 'P', 'L', '1'};
+
+[[noreturn]] void bad(const std::string& what, const std::string& expected, const std::string& got) {
+  throw std::invalid_argument("ReplayBuffer: " + what + " must be " + expected + ", got " + got);
+}
+
+std::string shape_text(const std::vector<int64_t>& s) {
+  std::string out = "[";
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
+  return out + "]";
+}
+
+void check_choice(const std::string& key, const std::string& v, std::initializer_list<const char*> choices) {
+  std::string list;
+  for (const char* c : choices) {
+    if (v == c) return;
+    list += (list.empty() ? "" : " or ") + std::string("'") + c + "'";
+  }
+  bad("cfg." + key, list, "'" + v + "'");
+}
+
+SequenceStore::Options store_options(const ReplayConfig& c, const std::vector<int64_t>& shape, int64_t T,
+                                      double gamma) {
+  if (c.capacity < 1) bad("cfg.capacity", ">= 1", std::to_string(c.capacity));
+  if (T < 1) bad("sequence_length", ">= 1", std::to_string(T));
+  if (shape.empty()) bad("obs_shape", "non-empty", "[]");
+  int64_t elems = 1;
+  for (int64_t d : shape) {
+    if (d < 1) bad("obs_shape", "all dimensions >= 1", shape_text(shape));
+    elems *= d;
+  }
+  if (!(gamma >= 0.0 && gamma <= 1.0)) bad("gamma", "in [0, 1]", std::to_string(gamma));
+  if (c.n_step < 1 || c.n_step > 32767) bad("cfg.n_step", "in [1, 32767]", std::to_string(c.n_step));
+  if (c.n_step > c.capacity) bad("cfg.n_step", "<= capacity (" + std::to_string(c.capacity) + ")", std::to_string(c.n_step));
+  check_choice("sampler", c.sampler, {"prioritized", "uniform"});
+  check_choice("storage", c.storage, {"sequence", "last_state"});
+  check_choice("padding", c.padding, {"repeat", "zero"});
+  check_choice("weight_norm", c.weight_norm, {"batch_max", "global_max"});
+  check_choice("obs_dtype", c.obs_dtype, {"float32", "uint8"});
+  if (!(c.alpha >= 0.0 && c.alpha <= 1.0)) bad("cfg.alpha", "in [0, 1]", std::to_string(c.alpha));
+  if (!(c.beta0 >= 0.0 && c.beta0 <= 1.0)) bad("cfg.beta0", "in [0, 1]", std::to_string(c.beta0));
+  if (!(c.priority_eps > 0.0 && std::isfinite(c.priority_eps))) bad("cfg.priority_eps", "> 0", std::to_string(c.priority_eps));
+  SequenceStore::Options o;
+  o.capacity = c.capacity;
+  o.obs_bytes = elems * (c.obs_dtype == "uint8" ? 1 : 4);
+  o.sequence_length = T;
+  o.last_state = c.storage == "last_state";
+  o.padding = c.padding == "zero" ? Padding::kZero : Padding::kRepeat;
+  o.n_step = c.n_step;
+  o.gamma = gamma;
+  o.bootstrap_truncated = c.bootstrap_truncated;
+  return o;
+}
+
+}  // namespace
+
+ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length,
+                           double gamma, uint64_t seed)
+    : cfg_(cfg),
+      obs_shape_(std::move(obs_shape)),
+      sequence_length_(sequence_length),
+      gamma_(gamma),
+      store_(store_options(cfg, obs_shape_, sequence_length, gamma)),
+      rng_(seed) {
+  uint8_ = cfg.obs_dtype == "uint8";
+  elem_bytes_ = uint8_ ? 1 : 4;
+  for (int64_t d : obs_shape_) obs_elems_ *= d;
+  if (cfg.sampler == "uniform") {
+    sampler_ = std::make_unique<UniformSampler>(cfg.capacity);
+  } else {
+    PrioritizedOptions p;
+    p.alpha = cfg.alpha;
+    p.eps = cfg.priority_eps;
+    p.clip_td = cfg.clip_priority_td;
+    p.global_max = cfg.weight_norm == "global_max";
+    sampler_ = std::make_unique<PrioritizedSampler>(cfg.capacity, p);
+  }
+  if (uint8_) convert_.resize(static_cast<size_t>(obs_elems_));
+}
+
+ReplayBuffer::~ReplayBuffer() = default;
+
+void ReplayBuffer::check_size(size_t n, const char* who) const {
+  if (static_cast<int64_t>(n) != obs_elems_)
+    throw std::invalid_argument(std::string("ReplayBuffer::") + who + ": observation must have " +
+                                std::to_string(obs_elems_) + " values (shape " + shape_text(obs_shape_) + "), got " +
+                                std::to_string(n));
+}
+
+const uint8_t* ReplayBuffer::to_storage(const std::vector<float>& obs, const char* who) {
+  check_size(obs.size(), who);
+  if (!uint8_) return reinterpret_cast<const uint8_t*>(obs.data());
+  for (size_t i = 0; i < obs.size(); ++i) {
+    const float v = obs[i];
+    if (!(v >= 0.f && v <= 255.f))
+      throw std::invalid_argument(std::string("ReplayBuffer::") + who + ": uint8 storage needs values in [0, 255], got " +
+                                  std::to_string(v) + " at element " + std::to_string(i));
+    convert_[i] = static_cast<uint8_t>(std::lround(v));
+  }
+  return convert_.data();
+}
+
+void ReplayBuffer::apply(const ReadyRange& ready) {
+  for (int64_t g = ready.begin; g < ready.end; ++g) sampler_->set_ready(g % cfg_.capacity);
+}
+
+void ReplayBuffer::begin_episode(const std::vector<float>& first_obs) {
+  apply(store_.begin_episode(to_storage(first_obs, "begin_episode")));
+}
+
+void ReplayBuffer::begin_episode(const std::vector<uint8_t>& first_frame) {
+  if (!uint8_) throw std::invalid_argument("ReplayBuffer::begin_episode: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
+  check_size(first_frame.size(), "begin_episode");
+  apply(store_.begin_episode(first_frame.data()));
+}
+
+void ReplayBuffer::add(int64_t action, double reward, const std::vector<float>& next_obs, bool terminated,
+                       bool truncated) {
+  if (action < 0 || action > INT32_MAX) bad("add: action", "in [0, 2^31)", std::to_string(action));
+  if (!std::isfinite(reward)) bad("add: reward", "finite", std::to_string(reward));
+  const uint8_t* data = to_storage(next_obs, "add");
+  int64_t slot = 0;
+  // The slot's previous transition is evicted before the new one can be sampled.
+  const int64_t next_slot = store_.total_added() % cfg_.capacity;
+  if (store_.episode_open()) sampler_->clear(next_slot);
+  apply(store_.add(action, reward, data, terminated, truncated, &slot));
+}
+
+void ReplayBuffer::add(int64_t action, double reward, const std::vector<uint8_t>& next_frame, bool terminated,
+                       bool truncated) {
+  if (!uint8_) throw std::invalid_argument("ReplayBuffer::add: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
+  if (action < 0 || action > INT32_MAX) bad("add: action", "in [0, 2^31)", std::to_string(action));
+  if (!std::isfinite(reward)) bad("add: reward", "finite", std::to_string(reward));
+  check_size(next_frame.size(), "add");
+  int64_t slot = 0;
+  const int64_t next_slot = store_.total_added() % cfg_.capacity;
+  if (store_.episode_open()) sampler_->clear(next_slot);
+  apply(store_.add(action, reward, next_frame.data(), terminated, truncated, &slot));
+}
+
+int64_t ReplayBuffer::size() const { return sampler_->size(); }
+
+Batch ReplayBuffer::assemble(const int64_t* slots, const float* weights, int64_t n, const torch::Device& device) const {
+  std::vector<int64_t> shape = {n, sequence_length_};
+  shape.insert(shape.end(), obs_shape_.begin(), obs_shape_.end());
+  auto opts = torch::TensorOptions().dtype(uint8_ ? torch::kUInt8 : torch::kFloat32);
+  if (device.is_cuda()) opts = opts.pinned_memory(true);
+  auto fopts = torch::TensorOptions().dtype(torch::kFloat32).pinned_memory(device.is_cuda());
+  Batch b;
+  b.obs = torch::empty(shape, opts);
+  b.next_obs = torch::empty(shape, opts);
+  b.actions = torch::empty({n}, torch::TensorOptions().dtype(torch::kInt64).pinned_memory(device.is_cuda()));
+  b.rewards = torch::empty({n}, fopts);
+  b.bootstrap = torch::empty({n}, fopts);
+  b.weights = torch::empty({n}, fopts);
+  const int64_t seq_bytes = sequence_length_ * obs_elems_ * elem_bytes_;
+  auto* obs = static_cast<uint8_t*>(b.obs.data_ptr());
+  auto* next = static_cast<uint8_t*>(b.next_obs.data_ptr());
+  auto* act = b.actions.data_ptr<int64_t>();
+  auto* rew = b.rewards.data_ptr<float>();
+  auto* boot = b.bootstrap.data_ptr<float>();
+  auto* w = b.weights.data_ptr<float>();
+  b.indices.assign(slots, slots + n);
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t s = slots[i];
+    store_.write_sequence(s, false, obs + i * seq_bytes);
+    store_.write_sequence(s, true, next + i * seq_bytes);
+    act[i] = store_.action(s);
+    rew[i] = store_.nstep_return(s);
+    boot[i] = store_.bootstrap(s);
+    w[i] = weights ? weights[i] : 1.f;
+  }
+  if (device.is_cuda()) {
+    for (torch::Tensor* t : {&b.obs, &b.next_obs, &b.actions, &b.rewards, &b.bootstrap, &b.weights})
+      *t = t->to(device, /*non_blocking=*/true);
+  }
+  return b;
+}
+
+Batch ReplayBuffer::sample(int64_t batch_size, double beta, const torch::Device& device) {
+  if (batch_size < 1) bad("sample: batch_size", ">= 1", std::to_string(batch_size));
+  if (batch_size > size())
+    bad("sample: batch_size", "<= the number of sampleable transitions (" + std::to_string(size()) + ")",
+        std::to_string(batch_size));
+  if (!(beta >= 0.0 && beta <= 1.0)) bad("sample: beta", "in [0, 1]", std::to_string(beta));
+  std::vector<int64_t> slots(static_cast<size_t>(batch_size));
+  weight_scratch_.resize(static_cast<size_t>(batch_size));
+  sampler_->sample(batch_size, beta, rng_, slots.data(), weight_scratch_.data());
+  return assemble(slots.data(), weight_scratch_.data(), batch_size, device);
+}
+
+Batch ReplayBuffer::gather(const std::vector<int64_t>& indices, const torch::Device& device) const {
+  if (indices.empty()) bad("gather: indices", "non-empty", "an empty list");
+  for (int64_t s : indices)
+    if (!store_.ready(s)) bad("gather: index", "a sampleable slot in [0, " + std::to_string(cfg_.capacity) + ")", std::to_string(s));
+  return assemble(indices.data(), nullptr, static_cast<int64_t>(indices.size()), device);
+}
+
+void ReplayBuffer::update_priorities(const std::vector<int64_t>& indices, const std::vector<double>& abs_td) {
+  if (indices.size() != abs_td.size())
+    bad("update_priorities: abs_td", "as long as indices (" + std::to_string(indices.size()) + ")",
+        std::to_string(abs_td.size()) + " values");
+  // Validate everything first: a bad value must leave every priority untouched.
+  for (size_t j = 0; j < indices.size(); ++j) {
+    const int64_t s = indices[j];
+    if (s < 0 || s >= cfg_.capacity || !sampler_->is_ready(s))
+      bad("update_priorities: indices[" + std::to_string(j) + "]",
+          "a sampleable slot in [0, " + std::to_string(cfg_.capacity) + ")", std::to_string(s));
+    if (!std::isfinite(abs_td[j]) || abs_td[j] < 0.0)
+      bad("update_priorities: abs_td[" + std::to_string(j) + "]", "finite and >= 0", std::to_string(abs_td[j]));
+  }
+  sampler_->update(indices, abs_td);
+}
+
+std::string ReplayBuffer::fingerprint() const {
+  std::ostringstream f;
+  f.precision(17);
+  f << "capacity=" << cfg_.capacity << "\nsampler=" << cfg_.sampler << "\nstorage=" << cfg_.storage
+    << "\npadding=" << cfg_.padding << "\nalpha=" << cfg_.alpha << "\npriority_eps=" << cfg_.priority_eps
+    << "\nclip_priority_td=" << cfg_.clip_priority_td << "\nweight_norm=" << cfg_.weight_norm
+    << "\nn_step=" << cfg_.n_step << "\nbootstrap_truncated=" << cfg_.bootstrap_truncated
+    << "\nobs_dtype=" << cfg_.obs_dtype << "\nobs_shape=" << shape_text(obs_shape_)
+    << "\nsequence_length=" << sequence_length_ << "\ngamma=" << gamma_ << "\n";
+  return f.str();
+}
+
+void ReplayBuffer::save(const std::string& path) const {
+  // Write to a sibling file and rename, so a crash mid-write never leaves a torn checkpoint.
+  const std::string tmp = path + ".tmp";
+  {
+    BinaryWriter w(tmp);
+    w.raw(kMagic, sizeof(kMagic));
+    w.str(fingerprint());
+    w.str(rng_.state());
+    store_.save(w);
+    sampler_->save(w);
+    w.close();
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void ReplayBuffer::load(const std::string& path) {
+  BinaryReader r(path);
+  char magic[sizeof(kMagic)];
+  r.raw(magic, sizeof(magic), "header");
+  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
+    throw std::runtime_error("ReplayBuffer::load: " + path + " is not a replay checkpoint (bad header)");
+  const std::string saved = r.str("configuration");
+  const std::string mine = fingerprint();
+  if (saved != mine) {
+    std::istringstream a(saved), b(mine);
+    std::string la, lb;
+    while (std::getline(a, la) && std::getline(b, lb))
+      if (la != lb) break;
+    throw std::runtime_error("ReplayBuffer::load: " + path + " was saved with " + la + ", this buffer has " + lb +
+                             " (the configuration must match)");
+  }
+  Rng rng;
+  rng.set_state(r.str("rng state"));
+  store_.load(r);
+  sampler_->load(r);
+  rng_ = rng;
+}
+
+size_t ReplayBuffer::resident_bytes() const {
+  return store_.resident_bytes() + sampler_->resident_bytes() + convert_.capacity() +
+         weight_scratch_.capacity() * sizeof(float);
+}
+
+double annealed_beta(double beta0, int64_t step, int64_t total_steps) {
+  if (total_steps <= 0 || step >= total_steps) return 1.0;
+  if (step <= 0) return beta0;
+  return beta0 + (1.0 - beta0) * static_cast<double>(step) / static_cast<double>(total_steps);
+}
+
+size_t naive_sequence_bytes(int64_t capacity, int64_t obs_bytes, int64_t sequence_length) {
+  return static_cast<size_t>(capacity) * 2 * static_cast<size_t>(sequence_length) * static_cast<size_t>(obs_bytes);
+}
+
+}  // namespace mdqn::replay

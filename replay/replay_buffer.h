@@ -1,0 +1,118 @@
+#pragma once
+// The replay buffer the DQN learner talks to: full-state-sequence storage (each observation stored
+// once) plus a uniform or prioritized sampler, returning LibTorch batches (architecture.md §2).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "replay/replay_config.h"
+#include "replay/rng.h"
+#include "replay/sampler.h"
+#include "replay/sequence_store.h"
+
+namespace mdqn::replay {
+
+/// One minibatch. B = batch size, T = sequence length.
+struct Batch {
+  torch::Tensor obs;        ///< (B, T, *obs_shape) float32 (uint8 for frame storage): s_t
+  torch::Tensor next_obs;   ///< (B, T, *obs_shape): s_{t+k}, k = n-step length (k < n at episode ends)
+  torch::Tensor actions;    ///< (B) int64: a_t
+  torch::Tensor rewards;    ///< (B) float32: sum_{i<k} gamma^i r_{t+i}
+  /// (B) float32: gamma^k if the target bootstraps from s_{t+k}; 0 if terminated, or truncated
+  /// with bootstrap_truncated == false.
+  torch::Tensor bootstrap;
+  torch::Tensor weights;    ///< (B) float32 IS weights in (0, 1] (all 1 for the uniform sampler)
+  std::vector<int64_t> indices;  ///< slot of each row, for update_priorities
+};
+
+/// Stores an episode stream and samples sequences from it.
+///
+///   begin_episode(o_0); add(a_0, r_0, o_1, term, trunc); add(a_1, r_1, o_2, ...); ...
+///
+/// Transition t of an episode is (s_t, a_t, r_t, s_{t+1}) with s_t = [o_{t-T+1} .. o_t], padded at
+/// the episode start (config `padding`). The newest `capacity` transitions are kept (FIFO).
+/// Not thread-safe: one actor/learner thread at a time.
+class ReplayBuffer {
+ public:
+  /// cfg: see ReplayConfig; obs_shape: shape of one observation (all dims >= 1); sequence_length:
+  /// T >= 1; gamma in [0, 1] (n-step discount); seed: sampling RNG. Bad values throw
+  /// std::invalid_argument naming the argument.
+  ReplayBuffer(const ReplayConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length, double gamma,
+               uint64_t seed);
+  ~ReplayBuffer();
+  ReplayBuffer(const ReplayBuffer&) = delete;
+  ReplayBuffer& operator=(const ReplayBuffer&) = delete;
+
+  /// Starts a new episode with o_0. If the previous episode is still open (no terminated/truncated
+  /// flag yet), it is closed as truncated first.
+  void begin_episode(const std::vector<float>& first_obs);
+  /// o_{t+1} after taking a_t (>= 0) in o_t and receiving r_t; terminated/truncated as Gymnasium.
+  /// With uint8 storage the floats must be integers in [0, 255].
+  void add(int64_t action, double reward, const std::vector<float>& next_obs, bool terminated, bool truncated);
+  /// Typed frame path for obs_dtype "uint8" (no conversion).
+  void begin_episode(const std::vector<uint8_t>& first_frame);
+  void add(int64_t action, double reward, const std::vector<uint8_t>& next_frame, bool terminated, bool truncated);
+
+  /// Sampleable transitions: the stored ones, less the (at most n_step - 1) newest of the running
+  /// episode whose n-step return is not known yet. Equals stored() for n_step 1.
+  int64_t size() const;
+  int64_t stored() const { return store_.stored(); }
+  int64_t capacity() const { return cfg_.capacity; }
+
+  /// Samples batch_size transitions (with replacement) and their IS weights. batch_size must be in
+  /// [1, size()], beta in [0, 1]. On a CUDA device, rows are assembled in pinned host memory and
+  /// copied asynchronously.
+  Batch sample(int64_t batch_size, double beta, const torch::Device& device = torch::kCPU);
+  /// The batch of the given slots (weights 1), e.g. to inspect stored sequences.
+  Batch gather(const std::vector<int64_t>& indices, const torch::Device& device = torch::kCPU) const;
+
+  /// New |TD errors| of the rows of the last batch (same order as Batch::indices). Every value must
+  /// be finite and >= 0 and every index a sampleable slot; otherwise std::invalid_argument and no
+  /// priority changes. No-op (after validation) for the uniform sampler.
+  void update_priorities(const std::vector<int64_t>& indices, const std::vector<double>& abs_td);
+
+  /// Writes the full state (observations, transitions, priorities, counters, RNG) atomically.
+  void save(const std::string& path) const;
+  /// Restores a save() of a buffer with the same configuration; a different one throws
+  /// std::runtime_error naming the first differing setting.
+  void load(const std::string& path);
+
+  /// Bytes held by storage, metadata and sampler trees.
+  size_t resident_bytes() const;
+  const ReplayConfig& config() const { return cfg_; }
+  const std::vector<int64_t>& obs_shape() const { return obs_shape_; }
+  int64_t sequence_length() const { return sequence_length_; }
+  /// The sampler, e.g. for priority diagnostics (a PrioritizedSampler when sampler == "prioritized").
+  const Sampler& sampler() const { return *sampler_; }
+
+ private:
+  const uint8_t* to_storage(const std::vector<float>& obs, const char* who);
+  void check_size(size_t n, const char* who) const;
+  void apply(const ReadyRange& ready);
+  Batch assemble(const int64_t* slots, const float* weights, int64_t n, const torch::Device& device) const;
+  std::string fingerprint() const;
+
+  ReplayConfig cfg_;
+  std::vector<int64_t> obs_shape_;
+  int64_t sequence_length_;
+  double gamma_;
+  bool uint8_ = false;
+  int64_t obs_elems_ = 1;
+  int64_t elem_bytes_ = 4;
+  SequenceStore store_;
+  std::unique_ptr<Sampler> sampler_;
+  Rng rng_;
+  std::vector<uint8_t> convert_;     // float -> uint8 scratch, reused
+  std::vector<float> weight_scratch_;
+};
+
+/// beta annealed linearly from beta0 at step 0 to 1 at total_steps (then held at 1).
+double annealed_beta(double beta0, int64_t step, int64_t total_steps);
+
+/// Bytes the authors' scheme needs: two T x obs copies per transition (plus nothing else).
+size_t naive_sequence_bytes(int64_t capacity, int64_t obs_bytes, int64_t sequence_length);
+
+}  // namespace mdqn::replay
