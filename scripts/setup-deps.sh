@@ -11,6 +11,7 @@ debian_packages=(
   libbox2d-dev libyaml-cpp-dev libspdlog-dev libfmt-dev catch2 libboost-math-dev libcli11-dev
   libopencv-dev
   python3-venv python3-dev
+  pybind11-dev   # embedded-Python ALE backend of envs/atari (ale-py from the venv)
 )
 
 sudo_cmd=()
