@@ -1,6 +1,9 @@
 # mdqn_models: selective-scan op, Mamba block, encoders, embeddings, Q-network, export.
 add_library(mdqn_models
   build_info.cpp
+  ops/selective_scan/selective_scan.cpp
+  ops/selective_scan/selective_scan_cpu.cpp
+  ops/selective_scan/selective_scan_ref.cpp
 )
 add_library(mdqn::models ALIAS mdqn_models)
 target_include_directories(mdqn_models PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,21 @@
+#pragma once
+// The selective scan of Mamba-1 (mamba-ssm's selective_scan_fn), differentiable, CPU float32/float64.
+// Contract: shared/design/architecture.md §3.1; semantics: shared/specs/mamba-selective-scan.md §3.
+#include <torch/torch.h>
+
+namespace mdqn::ops {
+
+/// y = selective_scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus), per (b, d, t):
+///   dt = delta + delta_bias (softplus'd when delta_softplus, identity above 20)
+///   h_t = exp(dt A) * h_{t-1} + dt B_t u_t,  h_{-1} = 0;   y_t = <C_t, h_t> + D u_t;  y *= SiLU(z)
+/// Shapes: u, delta, z (Bsz, D, L); A (D, N) with 1 <= N <= 256; B, C (Bsz, N, L) or (Bsz, G, N, L)
+/// with D % G == 0 (channel d uses group d / (D/G)); D, delta_bias (D). Every tensor must share
+/// u's dtype (float32 or float64) and device; any strides are accepted. Returns y (Bsz, D, L),
+/// contiguous. Gradients flow to every tensor input through a hand-written, deterministic backward.
+/// Bad input throws c10::Error naming the argument with the expected and actual shape / dtype.
+torch::Tensor selective_scan(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                             const torch::Tensor& B, const torch::Tensor& C,
+                             const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
+                             const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus);
+
+}  // namespace mdqn::ops

@@ -1,0 +1,227 @@
+// ops::selective_scan: input validation, params filling, the device dispatch point and the
+// autograd Function around the fused kernels (anchors §3.7).
+#include "models/ops/selective_scan.h"
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "models/ops/selective_scan/selective_scan_cpu.h"
+#include "models/ops/selective_scan/selective_scan_params.h"
+
+namespace mdqn::ops {
+namespace {
+
+constexpr int64_t kMaxState = 256;
+
+std::string shape_str(c10::IntArrayRef s) {
+  std::ostringstream o;
+  o << "(";
+  for (size_t i = 0; i < s.size(); ++i) o << (i ? ", " : "") << s[i];
+  o << (s.size() == 1 ? ",)" : ")");
+  return o.str();
+}
+
+void check_shape(const char* name, const torch::Tensor& t, std::vector<int64_t> expected, const char* legend) {
+  TORCH_CHECK(t.sizes() == c10::IntArrayRef(expected), "selective_scan: argument '", name, "' must have shape ",
+              legend, " = ", shape_str(expected), ", got ", shape_str(t.sizes()));
+}
+
+void check_like_u(const char* name, const torch::Tensor& t, const torch::Tensor& u) {
+  TORCH_CHECK(t.defined(), "selective_scan: argument '", name, "' is an undefined tensor");
+  TORCH_CHECK(t.scalar_type() == u.scalar_type(), "selective_scan: argument '", name, "' must have u's dtype ",
+              u.scalar_type(), ", got ", t.scalar_type());
+  TORCH_CHECK(t.device() == u.device(), "selective_scan: argument '", name, "' must be on u's device ", u.device(),
+              ", got ", t.device());
+}
+
+struct Dims {
+  int64_t batch, dim, seqlen, dstate, ngroups;
+};
+
+// B or C: (Bsz, N, L) is one group; (Bsz, G, N, L) has G groups.
+int64_t check_bc(const char* name, const torch::Tensor& X, const torch::Tensor& u, int64_t N) {
+  check_like_u(name, X, u);
+  const int64_t Bsz = u.size(0), L = u.size(2);
+  TORCH_CHECK(X.dim() == 3 || X.dim() == 4, "selective_scan: argument '", name,
+              "' must have shape (Bsz, N, L) = ", shape_str({Bsz, N, L}), " or (Bsz, G, N, L), got ",
+              shape_str(X.sizes()));
+  if (X.dim() == 3) {
+    check_shape(name, X, {Bsz, N, L}, "(Bsz, N, L)");
+    return 1;
+  }
+  const int64_t G = X.size(1);
+  check_shape(name, X, {Bsz, G, N, L}, "(Bsz, G, N, L)");
+  TORCH_CHECK(G >= 1 && u.size(1) % G == 0, "selective_scan: argument '", name, "' has G = ", G,
+              " groups, expected a divisor of D = ", u.size(1));
+  return G;
+}
+
+Dims validate(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A, const torch::Tensor& B,
+              const torch::Tensor& C, const torch::Tensor& D, const torch::Tensor& z,
+              const torch::Tensor& delta_bias) {
+  TORCH_CHECK(u.defined(), "selective_scan: argument 'u' is an undefined tensor");
+  TORCH_CHECK(u.scalar_type() == torch::kFloat32 || u.scalar_type() == torch::kFloat64,
+              "selective_scan: argument 'u' must be float32 or float64, got ", u.scalar_type());
+  TORCH_CHECK(u.dim() == 3, "selective_scan: argument 'u' must have shape (Bsz, D, L), got ", shape_str(u.sizes()));
+  const int64_t Bsz = u.size(0), Dm = u.size(1), L = u.size(2);
+  check_like_u("delta", delta, u);
+  check_shape("delta", delta, {Bsz, Dm, L}, "(Bsz, D, L)");
+  check_like_u("A", A, u);
+  TORCH_CHECK(A.dim() == 2 && A.size(0) == Dm, "selective_scan: argument 'A' must have shape (D, N) with D = ", Dm,
+              ", got ", shape_str(A.sizes()));
+  const int64_t N = A.size(1);
+  TORCH_CHECK(N >= 1 && N <= kMaxState, "selective_scan: argument 'A' has N = ", N, " states, expected 1 <= N <= ",
+              kMaxState);
+  const int64_t G = check_bc("B", B, u, N);
+  const int64_t Gc = check_bc("C", C, u, N);
+  TORCH_CHECK(G == Gc, "selective_scan: arguments 'B' and 'C' must have the same number of groups, got ", G,
+              " and ", Gc);
+  if (D.defined()) {
+    check_like_u("D", D, u);
+    check_shape("D", D, {Dm}, "(D)");
+  }
+  if (z.defined()) {
+    check_like_u("z", z, u);
+    check_shape("z", z, {Bsz, Dm, L}, "(Bsz, D, L)");
+  }
+  if (delta_bias.defined()) {
+    check_like_u("delta_bias", delta_bias, u);
+    check_shape("delta_bias", delta_bias, {Dm}, "(D)");
+  }
+  return {Bsz, Dm, L, N, G};
+}
+
+torch::Tensor as_groups(const torch::Tensor& X) { return X.dim() == 3 ? X.unsqueeze(1) : X; }
+
+SelectiveScanParams fill_params(const Dims& dims, const torch::Tensor& u, const torch::Tensor& delta,
+                                const torch::Tensor& A, const torch::Tensor& B4, const torch::Tensor& C4,
+                                const torch::Tensor& D, const torch::Tensor& z, const torch::Tensor& delta_bias,
+                                bool softplus) {
+  SelectiveScanParams p;
+  p.batch = dims.batch;
+  p.dim = dims.dim;
+  p.seqlen = dims.seqlen;
+  p.dstate = dims.dstate;
+  p.ngroups = dims.ngroups;
+  p.dim_per_group = dims.dim / dims.ngroups;
+  p.delta_softplus = softplus;
+  p.u_ptr = u.data_ptr();
+  p.u_batch_stride = u.stride(0), p.u_d_stride = u.stride(1), p.u_l_stride = u.stride(2);
+  p.delta_ptr = delta.data_ptr();
+  p.delta_batch_stride = delta.stride(0), p.delta_d_stride = delta.stride(1), p.delta_l_stride = delta.stride(2);
+  p.A_ptr = A.data_ptr();
+  p.A_d_stride = A.stride(0), p.A_n_stride = A.stride(1);
+  p.B_ptr = B4.data_ptr();
+  p.B_batch_stride = B4.stride(0), p.B_group_stride = B4.stride(1);
+  p.B_n_stride = B4.stride(2), p.B_l_stride = B4.stride(3);
+  p.C_ptr = C4.data_ptr();
+  p.C_batch_stride = C4.stride(0), p.C_group_stride = C4.stride(1);
+  p.C_n_stride = C4.stride(2), p.C_l_stride = C4.stride(3);
+  if (D.defined()) p.D_ptr = D.data_ptr(), p.D_stride = D.stride(0);
+  if (delta_bias.defined()) p.delta_bias_ptr = delta_bias.data_ptr(), p.delta_bias_stride = delta_bias.stride(0);
+  if (z.defined()) {
+    p.z_ptr = z.data_ptr();
+    p.z_batch_stride = z.stride(0), p.z_d_stride = z.stride(1), p.z_l_stride = z.stride(2);
+  }
+  return p;
+}
+
+// The device dispatch point: the CUDA kernels (issue 8) plug in beside the CPU branch, sharing
+// SelectiveScanParams.
+void run_fwd(const SelectiveScanParams& p, const torch::Tensor& u) {
+  TORCH_CHECK(u.device().is_cpu(), "selective_scan: no kernel for device ", u.device(),
+              " in this build (CUDA kernels: issue 8); move the inputs to the CPU");
+  if (u.scalar_type() == torch::kFloat64)
+    cpu::selective_scan_fwd<double>(p);
+  else
+    cpu::selective_scan_fwd<float>(p);
+}
+
+void run_bwd(const SelectiveScanBwdParams& p, const torch::Tensor& u) {
+  TORCH_CHECK(u.device().is_cpu(), "selective_scan: no kernel for device ", u.device(),
+              " in this build (CUDA kernels: issue 8); move the inputs to the CPU");
+  if (u.scalar_type() == torch::kFloat64)
+    cpu::selective_scan_bwd<double>(p);
+  else
+    cpu::selective_scan_bwd<float>(p);
+}
+
+torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                           const torch::Tensor& B, const torch::Tensor& C, const torch::Tensor& D,
+                           const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus) {
+  const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
+  torch::Tensor out = torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
+  SelectiveScanParams p = fill_params(dims, u, delta, A, as_groups(B), as_groups(C), D, z, delta_bias, softplus);
+  p.out_ptr = out.data_ptr();
+  p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1), p.out_l_stride = out.stride(2);
+  run_fwd(p, u);
+  return out;
+}
+
+torch::Tensor value_or_undefined(const c10::optional<torch::Tensor>& t) { return t ? *t : torch::Tensor(); }
+
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunction> {
+ public:
+  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& u, const torch::Tensor& delta,
+                               const torch::Tensor& A, const torch::Tensor& B, const torch::Tensor& C,
+                               const c10::optional<torch::Tensor>& Dopt, const c10::optional<torch::Tensor>& zopt,
+                               const c10::optional<torch::Tensor>& bias_opt, bool softplus) {
+    // Optional inputs travel as c10::optional: LibTorch 1.13 rejects undefined Tensor arguments.
+    const torch::Tensor D = value_or_undefined(Dopt), z = value_or_undefined(zopt);
+    const torch::Tensor delta_bias = value_or_undefined(bias_opt);
+    // The backward recomputes the states from the inputs, so the inputs are all it needs.
+    ctx->save_for_backward({u, delta, A, B, C, D, z, delta_bias});
+    ctx->saved_data["softplus"] = softplus;
+    return forward_impl(u, delta, A, B, C, D, z, delta_bias, softplus);
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grad_outputs) {
+    const variable_list s = ctx->get_saved_variables();
+    const torch::Tensor &u = s[0], &delta = s[1], &A = s[2], &B = s[3], &C = s[4], &D = s[5], &z = s[6],
+                        &delta_bias = s[7];
+    const bool softplus = ctx->saved_data["softplus"].toBool();
+    torch::Tensor dout = grad_outputs[0];
+    if (!dout.defined()) dout = torch::zeros_like(u);
+    const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
+    const torch::Tensor B4 = as_groups(B), C4 = as_groups(C);
+    SelectiveScanBwdParams p;
+    static_cast<SelectiveScanParams&>(p) = fill_params(dims, u, delta, A, B4, C4, D, z, delta_bias, softplus);
+    p.dout_ptr = dout.data_ptr();
+    p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1), p.dout_l_stride = dout.stride(2);
+    const auto opts = u.options();
+    torch::Tensor du = torch::empty({dims.batch, dims.dim, dims.seqlen}, opts);
+    torch::Tensor ddelta = torch::empty_like(du);
+    torch::Tensor dA = torch::empty({dims.dim, dims.dstate}, opts);
+    torch::Tensor dB = torch::empty(B4.sizes(), opts), dC = torch::empty(C4.sizes(), opts);
+    torch::Tensor dD, dz, ddelta_bias;
+    p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
+    p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
+    if (D.defined()) dD = torch::empty({dims.dim}, opts), p.dD_ptr = dD.data_ptr();
+    if (z.defined()) dz = torch::empty_like(du), p.dz_ptr = dz.data_ptr();
+    if (delta_bias.defined()) ddelta_bias = torch::empty({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
+    run_bwd(p, u);
+    return {du, ddelta, dA, dB.view(B.sizes()), dC.view(C.sizes()), dD, dz, ddelta_bias, torch::Tensor()};
+  }
+};
+
+}  // namespace
+
+torch::Tensor selective_scan(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                             const torch::Tensor& B, const torch::Tensor& C, const c10::optional<torch::Tensor>& D,
+                             const c10::optional<torch::Tensor>& z, const c10::optional<torch::Tensor>& delta_bias,
+                             bool delta_softplus) {
+  const torch::Tensor Dt = value_or_undefined(D), zt = value_or_undefined(z), bt = value_or_undefined(delta_bias);
+  const bool needs_grad = torch::GradMode::is_enabled() &&
+                          (u.requires_grad() || delta.requires_grad() || A.requires_grad() || B.requires_grad() ||
+                           C.requires_grad() || (Dt.defined() && Dt.requires_grad()) ||
+                           (zt.defined() && zt.requires_grad()) || (bt.defined() && bt.requires_grad()));
+  // Acting and target-network passes skip the autograd node entirely.
+  if (!needs_grad) return forward_impl(u, delta, A, B, C, Dt, zt, bt, delta_softplus);
+  return SelectiveScanFunction::apply(u, delta, A, B, C, D, z, delta_bias, delta_softplus);
+}
+
+}  // namespace mdqn::ops
