@@ -4,6 +4,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "envs/highway/highway_env.h"
 #include "envs/lunar_lander/lunar_lander.h"
 
 namespace mdqn::envs {
@@ -14,6 +15,7 @@ using Factory = std::function<std::unique_ptr<Env>(const EnvOptions&)>;
 // One line per env; the env headers are included above as envs land.
 const std::map<std::string, Factory>& factories() {
   static const std::map<std::string, Factory> table = {
+      {"highway-fast-v0", [](const EnvOptions& o) { return std::make_unique<highway::HighwayEnv>(highway::highway_config_from_options(o)); }},
       {"LunarLander-v3", [](const EnvOptions& o) { return std::make_unique<LunarLander>(parse_lunar_lander_options(o)); }},
   };
   return table;
