@@ -6,3 +6,7 @@ mdqn_add_test_binary(mdqn_envs_tests mdqn::envs SOURCES
   lunar_engine_test.cpp
   lunar_parity_test.cpp
 )
+# Atari tests only where an ALE backend was configured (cmake/Ale.cmake).
+if(MDQN_HAVE_ALE)
+  target_sources(mdqn_envs_tests PRIVATE atari_md5_test.cpp atari_preprocessing_test.cpp atari_env_test.cpp)
+endif()
