@@ -114,15 +114,19 @@ const uint8_t* ReplayBuffer::to_storage(const std::vector<float>& obs, const cha
 }
 
 void ReplayBuffer::apply(const ReadyRange& ready) {
-  for (int64_t g = ready.begin; g < ready.end; ++g) sampler_->set_ready(g % cfg_.capacity);
+  // A slot that was ready already keeps its priority (an episode cut only rewrites its n-step data).
+  for (int64_t g = ready.begin; g < ready.end; ++g) {
+    const int64_t s = g % cfg_.capacity;
+    if (!sampler_->is_ready(s)) sampler_->set_ready(s);
+  }
 }
 
 void ReplayBuffer::begin_episode(const std::vector<float>& first_obs) {
   apply(store_.begin_episode(to_storage(first_obs, "begin_episode")));
 }
 
-void ReplayBuffer::begin_episode(const std::vector<uint8_t>& first_frame) {
-  if (!uint8_) throw std::invalid_argument("ReplayBuffer::begin_episode: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
+void ReplayBuffer::begin_episode_frame(const std::vector<uint8_t>& first_frame) {
+  if (!uint8_) throw std::invalid_argument("ReplayBuffer::begin_episode_frame: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
   check_size(first_frame.size(), "begin_episode");
   apply(store_.begin_episode(first_frame.data()));
 }
@@ -139,9 +143,9 @@ void ReplayBuffer::add(int64_t action, double reward, const std::vector<float>& 
   apply(store_.add(action, reward, data, terminated, truncated, &slot));
 }
 
-void ReplayBuffer::add(int64_t action, double reward, const std::vector<uint8_t>& next_frame, bool terminated,
-                       bool truncated) {
-  if (!uint8_) throw std::invalid_argument("ReplayBuffer::add: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
+void ReplayBuffer::add_frame(int64_t action, double reward, const std::vector<uint8_t>& next_frame,
+                             bool terminated, bool truncated) {
+  if (!uint8_) throw std::invalid_argument("ReplayBuffer::add_frame: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
   if (action < 0 || action > INT32_MAX) bad("add: action", "in [0, 2^31)", std::to_string(action));
   if (!std::isfinite(reward)) bad("add: reward", "finite", std::to_string(reward));
   check_size(next_frame.size(), "add");

@@ -45,6 +45,8 @@ class ReplayBuffer {
   ~ReplayBuffer();
   ReplayBuffer(const ReplayBuffer&) = delete;
   ReplayBuffer& operator=(const ReplayBuffer&) = delete;
+  ReplayBuffer(ReplayBuffer&&) noexcept = default;
+  ReplayBuffer& operator=(ReplayBuffer&&) noexcept = default;
 
   /// Starts a new episode with o_0. If the previous episode is still open (no terminated/truncated
   /// flag yet), it is closed as truncated first.
@@ -52,9 +54,10 @@ class ReplayBuffer {
   /// o_{t+1} after taking a_t (>= 0) in o_t and receiving r_t; terminated/truncated as Gymnasium.
   /// With uint8 storage the floats must be integers in [0, 255].
   void add(int64_t action, double reward, const std::vector<float>& next_obs, bool terminated, bool truncated);
-  /// Typed frame path for obs_dtype "uint8" (no conversion).
-  void begin_episode(const std::vector<uint8_t>& first_frame);
-  void add(int64_t action, double reward, const std::vector<uint8_t>& next_frame, bool terminated, bool truncated);
+  /// Typed frame path for obs_dtype "uint8" (no conversion; named apart so brace lists stay unambiguous).
+  void begin_episode_frame(const std::vector<uint8_t>& first_frame);
+  void add_frame(int64_t action, double reward, const std::vector<uint8_t>& next_frame, bool terminated,
+                 bool truncated);
 
   /// Sampleable transitions: the stored ones, less the (at most n_step - 1) newest of the running
   /// episode whose n-step return is not known yet. Equals stored() for n_step 1.

@@ -37,8 +37,10 @@ ReadyRange SequenceStore::begin_episode(const uint8_t* first_obs) {
     return released;
   }
   if (open_) {
+    // Every transition whose n-step window reaches the cut one is (re)computed with the flag set,
+    // including the one that was already ready.
     flags_[(added_ - 1) % opt_.capacity] |= kTruncated;
-    released = finalize_pending(std::max(added_ - episode_len_, added_ - opt_.n_step + 1), added_);
+    released = finalize_pending(std::max(added_ - episode_len_, added_ - opt_.n_step), added_);
   }
   const int64_t serial = episodes_;
   // Oldest episode still referenced: the one of the oldest stored transition.

@@ -46,8 +46,8 @@ class SequenceStore {
   explicit SequenceStore(const Options& o);
 
   /// Starts an episode with o_0 (obs_bytes bytes). An episode still open with at least one
-  /// transition is first closed as truncated (an env reset cut it); the pending n-step transitions
-  /// it releases are returned.
+  /// transition is first closed as truncated (an env reset cut it); the transitions whose n-step
+  /// data it changed are returned (some may have been ready already).
   ReadyRange begin_episode(const uint8_t* first_obs);
   /// Stores transition (a_t, r_t, o_{t+1}) of the open episode in slot `*slot` (evicting the
   /// transition stored there). Throws std::logic_error when no episode is open.

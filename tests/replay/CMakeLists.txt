@@ -1,0 +1,7 @@
+mdqn_add_test_binary(mdqn_replay_tests mdqn::replay SOURCES
+  sum_tree_test.cpp
+  sampler_test.cpp
+  replay_buffer_test.cpp
+  sequence_equivalence_test.cpp
+  checkpoint_test.cpp
+)

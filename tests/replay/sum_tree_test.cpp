@@ -1,0 +1,104 @@
+#include "replay/sum_tree.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+using mdqn::replay::MinTree;
+using mdqn::replay::Rng;
+using mdqn::replay::SumTree;
+
+TEST_CASE("SumTree: an empty tree has total 0 and refuses to sample", "[replay][sum_tree]") {
+  SumTree t(5);
+  CHECK(t.total() == 0.0);
+  CHECK_THROWS_AS(t.find(0.0), std::logic_error);
+  Rng rng(1);
+  int64_t out[4];
+  CHECK_THROWS_AS(t.sample_stratified(4, rng, out), std::logic_error);
+  CHECK_THROWS_AS(SumTree(0), std::invalid_argument);
+}
+
+TEST_CASE("SumTree: a single leaf is found for every query", "[replay][sum_tree]") {
+  SumTree t(1);
+  t.set(0, 2.5);
+  CHECK(t.total() == 2.5);
+  for (double u : {-1.0, 0.0, 1.0, 2.4999, 2.5, 10.0}) CHECK(t.find(u) == 0);
+}
+
+TEST_CASE("SumTree: capacity that is not a power of two maps prefix sums to leaves", "[replay][sum_tree]") {
+  SumTree t(7);
+  const std::vector<double> p = {1, 0, 2, 3, 0, 0.5, 4};
+  for (int i = 0; i < 7; ++i) t.set(i, p[i]);
+  CHECK(t.total() == Approx(10.5));
+  // Cumulative: [0,1) -> 0, [1,3) -> 2, [3,6) -> 3, [6,6.5) -> 5, [6.5,10.5) -> 6.
+  CHECK(t.find(0.0) == 0);
+  CHECK(t.find(0.999) == 0);
+  CHECK(t.find(1.0) == 2);
+  CHECK(t.find(2.999) == 2);
+  CHECK(t.find(3.0) == 3);
+  CHECK(t.find(6.2) == 5);
+  CHECK(t.find(6.5) == 6);
+  CHECK(t.find(10.5) == 6);   // clamped below the total
+  CHECK(t.find(1e9) == 6);
+  // Zero leaves are never returned, even for queries exactly on their boundaries.
+  for (double u = 0; u < 10.5; u += 0.01) {
+    const int64_t i = t.find(u);
+    REQUIRE(i >= 0);
+    REQUIRE(i < 7);
+    REQUIRE(p[i] > 0);
+  }
+  CHECK_THROWS_AS(t.set(7, 1.0), std::invalid_argument);
+  CHECK_THROWS_AS(t.get(-1), std::invalid_argument);
+}
+
+TEST_CASE("SumTree: the total after many updates matches a direct sum to 1e-9", "[replay][sum_tree]") {
+  const int64_t n = 1000;
+  SumTree t(n);
+  std::vector<double> direct(n, 0.0);
+  Rng rng(42);
+  for (int step = 0; step < 200000; ++step) {
+    const auto i = static_cast<int64_t>(rng.below(n));
+    // Mix magnitudes so naive incremental updates would drift.
+    const double v = rng.uniform01() < 0.1 ? rng.uniform01() * 1e6 : rng.uniform01() * 1e-3;
+    t.set(i, v);
+    direct[i] = v;
+  }
+  double sum = 0;
+  for (double v : direct) sum += v;
+  CHECK(std::abs(t.total() - sum) <= 1e-9 * sum);
+}
+
+TEST_CASE("SumTree: NaN, inf and negative priorities are rejected and leave the tree intact", "[replay][sum_tree]") {
+  SumTree t(4);
+  t.set(1, 3.0);
+  for (double bad : {std::nan(""), std::numeric_limits<double>::infinity(), -1.0}) {
+    CHECK_THROWS_AS(t.set(1, bad), std::invalid_argument);
+    CHECK(t.get(1) == 3.0);
+    CHECK(t.total() == 3.0);
+  }
+  CHECK_THROWS_WITH(t.set(2, -0.5), Catch::Contains("finite and >= 0") && Catch::Contains("index 2"));
+}
+
+TEST_CASE("SumTree: stratified sampling draws one leaf per segment", "[replay][sum_tree]") {
+  SumTree t(4);
+  for (int i = 0; i < 4; ++i) t.set(i, 1.0);
+  Rng rng(3);
+  int64_t out[4];
+  t.sample_stratified(4, rng, out);
+  // Equal leaves and 4 segments: segment j can only land on leaf j.
+  for (int j = 0; j < 4; ++j) CHECK(out[j] == j);
+}
+
+TEST_CASE("MinTree: tracks the smallest leaf, +inf when empty", "[replay][sum_tree]") {
+  MinTree m(6);
+  CHECK(std::isinf(m.min()));
+  m.set(3, 2.0);
+  m.set(5, 0.5);
+  CHECK(m.min() == 0.5);
+  m.set(5, std::numeric_limits<double>::infinity());
+  CHECK(m.min() == 2.0);
+  CHECK_THROWS_AS(m.set(0, std::nan("")), std::invalid_argument);
+}
