@@ -28,6 +28,9 @@ if(NOT MDQN_WITH_RENDER STREQUAL "OFF")
   endif()
 endif()
 
+# ALE for the Atari envs: native ale::ale-lib or ale-py through embedded CPython (cmake/Ale.cmake).
+include(Ale)
+
 # Which BLAS the process will load: Debian's libtorch links the generic libblas.so.3, which is the
 # reference BLAS unless OpenBLAS is installed (about 20x slower; performance-notes.md).
 set(MDQN_BLAS_LIBRARY "unknown")

@@ -4,6 +4,9 @@
 #include <map>
 #include <stdexcept>
 
+#ifdef MDQN_HAVE_ALE
+#include "envs/atari/atari_env.h"
+#endif
 #include "envs/highway/highway_env.h"
 #include "envs/lunar_lander/lunar_lander.h"
 
@@ -17,6 +20,10 @@ const std::map<std::string, Factory>& factories() {
   static const std::map<std::string, Factory> table = {
       {"highway-fast-v0", [](const EnvOptions& o) { return std::make_unique<highway::HighwayEnv>(highway::highway_config_from_options(o)); }},
       {"LunarLander-v3", [](const EnvOptions& o) { return std::make_unique<LunarLander>(parse_lunar_lander_options(o)); }},
+#ifdef MDQN_HAVE_ALE  // a configured ALE backend (cmake/Ale.cmake); else these ids are unknown
+      {"ALE/Pong-v5", [](const EnvOptions& o) { return std::make_unique<AtariEnv>(parse_atari_options("ALE/Pong-v5", o)); }},
+      {"PongNoFrameskip-v4", [](const EnvOptions& o) { return std::make_unique<AtariEnv>(parse_atari_options("PongNoFrameskip-v4", o)); }},
+#endif
   };
   return table;
 }
