@@ -1,6 +1,13 @@
 # mdqn_models: selective-scan op, Mamba block, encoders, embeddings, Q-network, export.
 add_library(mdqn_models
   build_info.cpp
+  embedding.cpp
+  encoder.cpp
+  mamba_block.cpp
+  mamba_encoder.cpp
+  q_head.cpp
+  q_network.cpp
+  transformer_encoder.cpp
   ops/selective_scan/selective_scan.cpp
   ops/selective_scan/selective_scan_cpu.cpp
   ops/selective_scan/selective_scan_ref.cpp
@@ -11,5 +18,13 @@ target_include_directories(mdqn_models PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mdqn_models PUBLIC ${TORCH_LIBRARIES})
 if(MDQN_HAS_CUDA_OPS)
   target_compile_definitions(mdqn_models PRIVATE MDQN_HAS_CUDA_OPS)
+  target_sources(mdqn_models PRIVATE
+    ops/selective_scan/selective_scan_cuda.cpp
+    ops/selective_scan/selective_scan_fwd_f32.cu
+    ops/selective_scan/selective_scan_bwd_f32.cu
+  )
+  # Set after find_package(Torch), which resets CUDA_ARCHITECTURES (pytorch#115937).
+  set_target_properties(mdqn_models PROPERTIES CUDA_ARCHITECTURES "${MDQN_CUDA_ARCHITECTURES}"
+                                               CUDA_STANDARD 17 CUDA_STANDARD_REQUIRED ON)
 endif()
 mdqn_set_warnings(mdqn_models)

@@ -8,6 +8,9 @@
 
 #include "models/ops/selective_scan/selective_scan_cpu.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
+#ifdef MDQN_HAS_CUDA_OPS
+#include "models/ops/selective_scan/selective_scan_cuda.h"
+#endif
 
 namespace mdqn::ops {
 namespace {
@@ -127,9 +130,19 @@ SelectiveScanParams fill_params(const Dims& dims, const torch::Tensor& u, const 
   return p;
 }
 
-// The device dispatch point: the CUDA kernels (issue 8) plug in beside the CPU branch, sharing
-// SelectiveScanParams.
+// The device dispatch point. CUDA inputs run the float32 kernels of selective_scan_cuda.h (built
+// when MDQN_HAS_CUDA_OPS); validate() has already checked that every argument is on u's device.
+#ifdef MDQN_HAS_CUDA_OPS
+void check_cuda_dtype(const torch::Tensor& u) {
+  TORCH_CHECK(u.scalar_type() == torch::kFloat32, "selective_scan: the CUDA kernels take float32, argument 'u' is ",
+              u.scalar_type());
+}
+#endif
+
 void run_fwd(const SelectiveScanParams& p, const torch::Tensor& u) {
+#ifdef MDQN_HAS_CUDA_OPS
+  if (u.is_cuda()) return check_cuda_dtype(u), cuda::selective_scan_fwd(p, u.get_device());
+#endif
   TORCH_CHECK(u.device().is_cpu(), "selective_scan: no kernel for device ", u.device(),
               " in this build (CUDA kernels: issue 8); move the inputs to the CPU");
   if (u.scalar_type() == torch::kFloat64)
@@ -139,6 +152,9 @@ void run_fwd(const SelectiveScanParams& p, const torch::Tensor& u) {
 }
 
 void run_bwd(const SelectiveScanBwdParams& p, const torch::Tensor& u) {
+#ifdef MDQN_HAS_CUDA_OPS
+  if (u.is_cuda()) return check_cuda_dtype(u), cuda::selective_scan_bwd(p, u.get_device());
+#endif
   TORCH_CHECK(u.device().is_cpu(), "selective_scan: no kernel for device ", u.device(),
               " in this build (CUDA kernels: issue 8); move the inputs to the CPU");
   if (u.scalar_type() == torch::kFloat64)

@@ -1,0 +1,66 @@
+#pragma once
+// Sequence encoders: (B, T, *obs_shape) -> latent (B, d_model), the output at the last time step.
+// Every kind embeds each step with the same InputEmbedding, so only the temporal model varies.
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "models/embedding.h"
+#include "models/model_config.h"
+
+namespace mdqn::models {
+
+/// Base of every encoder kind. Subclasses implement encode() on the embedded sequence.
+class EncoderImpl : public torch::nn::Module {
+ public:
+  /// obs_seq (B, T, *obs_shape), T >= 1, float32 (uint8 for pixel embeddings) -> (B, d_model).
+  torch::Tensor forward(const torch::Tensor& obs_seq);
+  int64_t d_model() const { return d_model_; }
+  /// The longest T accepted (the transformer's positional table); sequence-free kinds accept any T.
+  int64_t sequence_length() const { return sequence_length_; }
+
+ protected:
+  EncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length);
+  /// emb (B, T, d_model) -> (B, d_model).
+  virtual torch::Tensor encode(const torch::Tensor& emb) = 0;
+  /// false: only the last observation is embedded (the plain DQN never looks further back).
+  virtual bool uses_history() const { return true; }
+
+ private:
+  InputEmbedding embedding_{nullptr};
+  int64_t d_model_;
+  int64_t sequence_length_;
+};
+
+/// Plain DQN: the embedding of the last observation, no temporal model.
+class DqnEncoderImpl : public EncoderImpl {
+ public:
+  DqnEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length);
+
+ protected:
+  torch::Tensor encode(const torch::Tensor& emb) override;
+  bool uses_history() const override { return false; }
+};
+
+/// DRQN-style LSTM (zero initial state per sequence, output of the last step); a Linear maps
+/// lstm.hidden to d_model when they differ.
+class LstmEncoderImpl : public EncoderImpl {
+ public:
+  LstmEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length);
+
+ protected:
+  torch::Tensor encode(const torch::Tensor& emb) override;
+
+ private:
+  torch::nn::LSTM lstm_{nullptr};
+  torch::nn::Linear proj_{nullptr};
+};
+
+/// Builds the encoder named by cfg.encoder ("dqn", "lstm", "transformer", "mamba"); throws
+/// std::invalid_argument for an unknown kind or invalid sizes.
+std::shared_ptr<EncoderImpl> make_encoder(const QNetworkConfig& cfg, const std::vector<int64_t>& obs_shape,
+                                          int64_t sequence_length);
+
+}  // namespace mdqn::models

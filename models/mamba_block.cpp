@@ -1,0 +1,105 @@
+// Mamba-1 block forward (full sequence and single step) and mamba-ssm's initialisation (spec §2).
+#include "models/mamba_block.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "models/ops/selective_scan.h"
+
+namespace mdqn::models {
+namespace {
+
+void require(bool ok, const std::string& what, int64_t got) {
+  if (!ok) throw std::invalid_argument("MambaBlock: " + what + ", got " + std::to_string(got));
+}
+
+}  // namespace
+
+RMSNormImpl::RMSNormImpl(int64_t dim, double eps) : eps_(eps) {
+  weight_ = register_parameter("weight", torch::ones({dim}));
+}
+
+torch::Tensor RMSNormImpl::forward(const torch::Tensor& x) {
+  return x * torch::rsqrt(x.pow(2).mean(-1, /*keepdim=*/true) + eps_) * weight_;
+}
+
+MambaBlockImpl::MambaBlockImpl(int64_t d_model, const MambaConfig& cfg)
+    : d_model_(d_model), d_inner_(cfg.expand * d_model), d_state_(cfg.d_state), d_conv_(cfg.d_conv) {
+  require(d_model >= 1, "d_model must be >= 1", d_model);
+  require(cfg.expand >= 1, "mamba.expand must be >= 1", cfg.expand);
+  require(cfg.d_state >= 1 && cfg.d_state <= 256, "mamba.d_state must be in 1..256", cfg.d_state);
+  require(cfg.d_conv >= 1, "mamba.d_conv must be >= 1", cfg.d_conv);
+  require(cfg.dt_rank >= 0, "mamba.dt_rank must be >= 0 (0 = ceil(d_model / 16))", cfg.dt_rank);
+  if (!(cfg.dt_min > 0 && cfg.dt_max >= cfg.dt_min))
+    throw std::invalid_argument("MambaBlock: expected 0 < mamba.dt_min <= mamba.dt_max, got dt_min " +
+                                std::to_string(cfg.dt_min) + ", dt_max " + std::to_string(cfg.dt_max));
+  dt_rank_ = cfg.dt_rank > 0 ? cfg.dt_rank : (d_model + 15) / 16;
+  in_proj = register_module("in_proj", torch::nn::Linear(torch::nn::LinearOptions(d_model, 2 * d_inner_).bias(cfg.bias)));
+  conv1d = register_module("conv1d", torch::nn::Conv1d(torch::nn::Conv1dOptions(d_inner_, d_inner_, d_conv_)
+                                                           .groups(d_inner_)
+                                                           .padding(d_conv_ - 1)
+                                                           .bias(cfg.conv_bias)));
+  x_proj = register_module("x_proj", torch::nn::Linear(torch::nn::LinearOptions(d_inner_, dt_rank_ + 2 * d_state_).bias(false)));
+  dt_proj = register_module("dt_proj", torch::nn::Linear(dt_rank_, d_inner_));
+  out_proj = register_module("out_proj", torch::nn::Linear(torch::nn::LinearOptions(d_inner_, d_model).bias(cfg.bias)));
+
+  torch::NoGradGuard no_grad;
+  // dt_proj: weight U(+-dt_rank^-1/2); bias = softplus^-1(dt) with dt log-uniform in [dt_min, dt_max),
+  // so softplus(bias) starts in the configured range (mamba-ssm "random" dt init, dt_scale 1).
+  const double s = 1.0 / std::sqrt(static_cast<double>(dt_rank_));
+  dt_proj->weight.uniform_(-s, s);
+  torch::Tensor dt = torch::exp(torch::rand({d_inner_}, torch::kFloat64) * (std::log(cfg.dt_max) - std::log(cfg.dt_min)) +
+                                std::log(cfg.dt_min))
+                         .clamp_min(cfg.dt_init_floor);
+  dt_proj->bias.copy_(dt + torch::log(-torch::expm1(-dt)));
+  // S4D-real: A = -(1..N) for every channel.
+  A_log_ = register_parameter(
+      "A_log", torch::log(torch::arange(1, d_state_ + 1, torch::kFloat32)).repeat({d_inner_, 1}).contiguous());
+  D_ = register_parameter("D", torch::ones({d_inner_}));
+}
+
+torch::Tensor MambaBlockImpl::forward(const torch::Tensor& x) {
+  TORCH_CHECK(x.dim() == 3 && x.size(2) == d_model_, "MambaBlock: input must have shape (B, L, ", d_model_, "), got ",
+              x.sizes());
+  const int64_t L = x.size(1);
+  const torch::Tensor xz = in_proj->forward(x);  // (B, L, 2 Di)
+  // (B, Di, L) views: the scan takes any strides, so no transposed copies are made here.
+  const torch::Tensor xs = xz.narrow(2, 0, d_inner_).transpose(1, 2);
+  const torch::Tensor z = xz.narrow(2, d_inner_, d_inner_).transpose(1, 2);
+  const torch::Tensor u = torch::silu(conv1d->forward(xs).narrow(2, 0, L));  // causal: first L outputs
+  const torch::Tensor x_dbl = x_proj->forward(u.transpose(1, 2));          // (B, L, R + 2N)
+  const torch::Tensor dt_low = x_dbl.narrow(2, 0, dt_rank_);
+  const torch::Tensor Bm = x_dbl.narrow(2, dt_rank_, d_state_).transpose(1, 2);  // (B, N, L)
+  const torch::Tensor Cm = x_dbl.narrow(2, dt_rank_ + d_state_, d_state_).transpose(1, 2);
+  // dt_proj's bias is added inside the scan (delta_bias), before the softplus.
+  const torch::Tensor delta = torch::matmul(dt_low, dt_proj->weight.t()).transpose(1, 2);  // (B, Di, L)
+  const torch::Tensor A = -torch::exp(A_log_);
+  const torch::Tensor y = ops::selective_scan(u, delta, A, Bm, Cm, D_, z, dt_proj->bias, /*delta_softplus=*/true);
+  return out_proj->forward(y.transpose(1, 2));
+}
+
+MambaState MambaBlockImpl::initial_state(int64_t batch) const {
+  const auto opts = A_log_.options();
+  return {torch::zeros({batch, d_inner_, d_conv_}, opts), torch::zeros({batch, d_inner_, d_state_}, opts)};
+}
+
+torch::Tensor MambaBlockImpl::step(const torch::Tensor& x_t, MambaState& state) {
+  TORCH_CHECK(x_t.dim() == 2 && x_t.size(1) == d_model_, "MambaBlock::step: input must have shape (B, ", d_model_,
+              "), got ", x_t.sizes());
+  const torch::Tensor xz = in_proj->forward(x_t);
+  const torch::Tensor xs = xz.narrow(1, 0, d_inner_), z = xz.narrow(1, d_inner_, d_inner_);
+  state.conv_state = torch::cat({state.conv_state.narrow(2, 1, d_conv_ - 1), xs.unsqueeze(2)}, 2);
+  torch::Tensor xc = (state.conv_state * conv1d->weight.squeeze(1)).sum(-1);
+  if (conv1d->bias.defined()) xc = xc + conv1d->bias;
+  const torch::Tensor u = torch::silu(xc);  // (B, Di)
+  const torch::Tensor x_dbl = x_proj->forward(u);
+  const torch::Tensor dt = torch::softplus(dt_proj->forward(x_dbl.narrow(1, 0, dt_rank_)));  // (B, Di)
+  const torch::Tensor Bt = x_dbl.narrow(1, dt_rank_, d_state_), Ct = x_dbl.narrow(1, dt_rank_ + d_state_, d_state_);
+  const torch::Tensor dA = torch::exp(dt.unsqueeze(-1) * -torch::exp(A_log_));  // (B, Di, N)
+  state.ssm_state = dA * state.ssm_state + (dt * u).unsqueeze(-1) * Bt.unsqueeze(1);
+  torch::Tensor y = (state.ssm_state * Ct.unsqueeze(1)).sum(-1) + D_ * u;
+  return out_proj->forward(y * torch::silu(z));
+}
+
+}  // namespace mdqn::models

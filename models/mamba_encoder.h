@@ -1,0 +1,27 @@
+#pragma once
+// Mamba encoder: embedding -> n_layers Mamba blocks -> latent at the last time step.
+#include <torch/torch.h>
+
+#include "models/encoder.h"
+#include "models/mamba_block.h"
+
+namespace mdqn::models {
+
+/// n_layers = 1: one bare block, the authors' shape (C.5 of pong-and-dqn-conventions.md).
+/// n_layers > 1: pre-norm residual blocks x += block(RMSNorm(x)) and a final RMSNorm (spec §1.5),
+/// with out_proj rescaled by 1/sqrt(n_layers) (spec §2).
+class MambaEncoderImpl : public EncoderImpl {
+ public:
+  MambaEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length);
+  const std::vector<MambaBlock>& blocks() const { return blocks_; }
+
+ protected:
+  torch::Tensor encode(const torch::Tensor& emb) override;
+
+ private:
+  std::vector<MambaBlock> blocks_;
+  std::vector<RMSNorm> norms_;
+  RMSNorm norm_f_{nullptr};
+};
+
+}  // namespace mdqn::models

@@ -1,0 +1,150 @@
+#pragma once
+// Selective-scan CUDA kernels, float32 (spec §5.9: no time-parallel block scan). A (batch, channel)
+// row is `W` lanes of one warp, each lane owning S of the N states; time runs sequentially through
+// register tiles of KT steps, so a long sequence is a chain of KT-step chunks with the state carried
+// in registers. y sums over N with warp shuffles.
+// This header: the shared helpers and the forward kernel; the backward is selective_scan_bwd_kernel.cuh.
+#include <cuda_runtime.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "models/ops/selective_scan/selective_scan_cuda.h"
+#include "models/ops/selective_scan/selective_scan_params.h"
+
+namespace mdqn::ops::cuda::detail {
+
+constexpr float kLog2e = 1.4426950408889634f;
+constexpr int kVecU = 1, kVecDelta = 2, kVecZ = 4, kVecB = 8, kVecC = 16, kVecDout = 32;
+
+// Must agree with scan_geometry(): 8-float register tiles (16 at S = 8), about 124 registers in the
+// backward at S = 1, so two 256-thread blocks fit an SM.
+__host__ __device__ constexpr int chunk_for(int S) { return S >= 4 ? 2 : 8 / S; }
+// The forward keeps fewer steps in flight than the backward: fewer registers, more resident warps.
+__host__ __device__ constexpr int fwd_chunk_for(int S) { return S >= 4 ? 2 : 8 / S; }
+__host__ __device__ constexpr int passes_for(int S) { return 1; }
+
+__device__ __forceinline__ float softplus_f(float x) { return x <= 20.f ? log1pf(expf(x)) : x; }
+__device__ __forceinline__ float sigmoid_f(float x) { return 1.f / (1.f + expf(-x)); }
+
+// Sum over the W lanes of a row; every lane gets the total. Fixed butterfly order: deterministic.
+template <int W>
+__device__ __forceinline__ float row_sum(float v) {
+#pragma unroll
+  for (int off = W / 2; off > 0; off >>= 1) v += __shfl_xor_sync(0xffffffffu, v, off);
+  return v;
+}
+
+// KT steps of a time-unit-stride row from t0, zero past L; 16-byte loads when the row is aligned.
+template <int KT>
+__device__ __forceinline__ void load_seq(const float* __restrict__ base, int64_t stride, int64_t t0, int64_t L,
+                                         bool vec, float (&v)[KT]) {
+  if constexpr (KT % 4 == 0) {
+    if (vec && t0 + KT <= L) {
+      const float4* q = reinterpret_cast<const float4*>(base + t0);
+#pragma unroll
+      for (int j = 0; j < KT / 4; ++j) {
+        const float4 x = q[j];
+        v[4 * j] = x.x, v[4 * j + 1] = x.y, v[4 * j + 2] = x.z, v[4 * j + 3] = x.w;
+      }
+      return;
+    }
+  }
+#pragma unroll
+  for (int k = 0; k < KT; ++k) v[k] = (t0 + k < L) ? base[(t0 + k) * stride] : 0.f;
+}
+
+// Every lane of a row holds the same KT values; lane k % W writes step k, so a row's stores coalesce.
+template <int W, int KT>
+__device__ __forceinline__ void store_seq(float* __restrict__ base, int64_t stride, int64_t t0, int64_t L, int lane,
+                                          bool ok, const float (&v)[KT]) {
+#pragma unroll
+  for (int k = 0; k < KT; ++k)
+    if (ok && (k % W) == lane && t0 + k < L) base[(t0 + k) * stride] = v[k];
+}
+
+__device__ __forceinline__ const float* fptr(const void* p) { return static_cast<const float*>(p); }
+
+// Forward in KT-step chunks, or (kCheckpoint) the backward's checkpoint pass: no output, the state
+// entering chunk c >= 1 goes to states[((b * dim + d) * (n_chunks - 1) + c - 1) * N + n].
+template <int W, int S, int KT, bool kCheckpoint>
+__global__ void __launch_bounds__(kScanThreads, 3)
+    scan_fwd_kernel(const SelectiveScanParams p, int vec, float* __restrict__ states, int64_t n_chunks) {
+  constexpr int kRows = kScanThreads / W;
+  const int lane = threadIdx.x % W;
+  const int64_t row = static_cast<int64_t>(blockIdx.x) * kRows + threadIdx.x / W;
+  // Rows past the end still run (clamped to row 0) so that every lane reaches the shuffles.
+  const bool row_ok = row < p.batch * p.dim;
+  const int64_t b = row_ok ? row / p.dim : 0, d = row_ok ? row % p.dim : 0;
+  const int64_t g = d / p.dim_per_group, L = p.seqlen;
+  const float* u = fptr(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
+  const float* dl = fptr(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
+  const float* Bg = fptr(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride;
+  const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
+  float A2[S], Bmask[S];
+  const float* Brow[S];
+  const float* Crow[S];
+#pragma unroll
+  for (int s = 0; s < S; ++s) {
+    const int n = lane + s * W;
+    const bool n_ok = n < p.dstate;
+    const int nn = n_ok ? n : 0;
+    A2[s] = n_ok ? fptr(p.A_ptr)[d * p.A_d_stride + nn * p.A_n_stride] * kLog2e : 0.f;
+    Bmask[s] = n_ok ? 1.f : 0.f;
+    Brow[s] = Bg + nn * p.B_n_stride;
+    Crow[s] = Cg + nn * p.C_n_stride;
+  }
+  const float Dd = p.D_ptr ? fptr(p.D_ptr)[d * p.D_stride] : 0.f;
+  const float bias = p.delta_bias_ptr ? fptr(p.delta_bias_ptr)[d * p.delta_bias_stride] : 0.f;
+  float h[S];
+#pragma unroll
+  for (int s = 0; s < S; ++s) h[s] = 0.f;
+
+  for (int64_t c = 0; c < n_chunks; ++c) {
+    const int64_t t0 = c * KT;
+    if constexpr (kCheckpoint) {
+      if (c > 0 && row_ok) {
+#pragma unroll
+        for (int s = 0; s < S; ++s)
+          if (lane + s * W < p.dstate) states[(row * (n_chunks - 1) + c - 1) * p.dstate + lane + s * W] = h[s];
+      }
+    }
+    float uv[KT], dv[KT], yv[KT];
+    load_seq<KT>(u, p.u_l_stride, t0, L, vec & kVecU, uv);
+    load_seq<KT>(dl, p.delta_l_stride, t0, L, vec & kVecDelta, dv);
+    float Bv[S][KT], Cv[S][KT];
+#pragma unroll
+    for (int s = 0; s < S; ++s) {
+      load_seq<KT>(Brow[s], p.B_l_stride, t0, L, vec & kVecB, Bv[s]);
+      if constexpr (!kCheckpoint) load_seq<KT>(Crow[s], p.C_l_stride, t0, L, vec & kVecC, Cv[s]);
+    }
+#pragma unroll
+    for (int k = 0; k < KT; ++k) {
+      yv[k] = 0.f;
+      if (t0 + k >= L) break;  // uniform over the grid: every row shares t0
+      float dt = dv[k] + bias;
+      if (p.delta_softplus) dt = softplus_f(dt);
+      const float dtu = dt * uv[k];
+      float acc = 0.f;
+#pragma unroll
+      for (int s = 0; s < S; ++s) {
+        h[s] = exp2f(dt * A2[s]) * h[s] + dtu * (Bv[s][k] * Bmask[s]);
+        if constexpr (!kCheckpoint) acc += Cv[s][k] * h[s];
+      }
+      if constexpr (!kCheckpoint) yv[k] = row_sum<W>(acc) + Dd * uv[k];
+    }
+    if constexpr (!kCheckpoint) {
+      if (p.z_ptr) {
+        float zv[KT];
+        load_seq<KT>(fptr(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride, p.z_l_stride, t0, L, vec & kVecZ, zv);
+#pragma unroll
+        for (int k = 0; k < KT; ++k) yv[k] *= zv[k] * sigmoid_f(zv[k]);
+      }
+      float* out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
+      store_seq<W, KT>(out, p.out_l_stride, t0, L, lane, row_ok, yv);
+    }
+  }
+}
+
+}  // namespace mdqn::ops::cuda::detail

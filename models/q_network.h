@@ -1,0 +1,46 @@
+#pragma once
+// The Q-network the DQN agent trains: shared input embedding -> temporal encoder -> Q head.
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "models/encoder.h"
+#include "models/model_config.h"
+#include "models/q_head.h"
+
+namespace mdqn::models {
+
+/// Q(s) for a length-T observation sequence s; the encoder kind comes from cfg.encoder.
+class QNetworkImpl : public torch::nn::Module {
+ public:
+  /// obs_shape: one observation's shape ({25}, {8}, {84, 84}); sequence_length: the T the agent
+  /// feeds (the transformer's positional table size; shorter sequences are accepted).
+  /// Throws std::invalid_argument for an invalid config or sizes.
+  QNetworkImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t num_actions,
+               int64_t sequence_length);
+  /// obs_seq (B, T, *obs_shape) float32 (uint8 allowed for pixel embeddings) -> Q (B, num_actions)
+  torch::Tensor forward(const torch::Tensor& obs_seq);
+  const QNetworkConfig& config() const { return cfg_; }
+  int64_t num_actions() const { return num_actions_; }
+  const std::vector<int64_t>& obs_shape() const { return obs_shape_; }
+  int64_t sequence_length() const { return sequence_length_; }
+  /// Parameters customarily kept out of weight decay: Mamba's A_log and D, biases and norm weights.
+  std::vector<torch::Tensor> no_weight_decay_parameters() const;
+
+ private:
+  QNetworkConfig cfg_;
+  std::vector<int64_t> obs_shape_;
+  int64_t num_actions_;
+  int64_t sequence_length_;
+  std::shared_ptr<EncoderImpl> encoder_;
+  QHead head_{nullptr};
+};
+TORCH_MODULE(QNetwork);
+
+/// to = tau * from + (1 - tau) * to over parameters and buffers (tau = 1: hard copy). Shapes must match.
+/// Throws std::invalid_argument when tau is outside [0, 1] or the two modules' names / shapes differ.
+void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to, double tau = 1.0);
+
+}  // namespace mdqn::models

@@ -1,0 +1,88 @@
+// DTQN-style causal transformer encoder.
+#include "models/transformer_encoder.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace mdqn::models {
+namespace {
+
+void init_dtqn(torch::nn::Module& m) {
+  torch::NoGradGuard no_grad;
+  for (auto& item : m.named_modules()) {
+    if (auto* lin = item.value()->as<torch::nn::Linear>()) {
+      lin->weight.normal_(0.0, 0.02);
+      if (lin->bias.defined()) lin->bias.zero_();
+    }
+  }
+}
+
+}  // namespace
+
+CausalSelfAttentionImpl::CausalSelfAttentionImpl(int64_t d_model, int64_t n_heads) : n_heads_(n_heads) {
+  if (n_heads < 1 || d_model % n_heads != 0)
+    throw std::invalid_argument("TransformerEncoder: transformer.n_heads must divide d_model (" +
+                                std::to_string(d_model) + "), got " + std::to_string(n_heads));
+  qkv = register_module("qkv", torch::nn::Linear(d_model, 3 * d_model));
+  out = register_module("out", torch::nn::Linear(d_model, d_model));
+}
+
+torch::Tensor CausalSelfAttentionImpl::forward(const torch::Tensor& x) {
+  const int64_t B = x.size(0), T = x.size(1), d = x.size(2), hd = d / n_heads_;
+  // (B, T, 3, H, hd) -> three (B, H, T, hd)
+  const torch::Tensor qkv_t = qkv->forward(x).view({B, T, 3, n_heads_, hd}).permute({2, 0, 3, 1, 4});
+  const torch::Tensor q = qkv_t[0], k = qkv_t[1], v = qkv_t[2];
+  torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) * (1.0 / std::sqrt(static_cast<double>(hd)));
+  const torch::Tensor future = torch::ones({T, T}, torch::TensorOptions().dtype(torch::kBool)).triu(1);
+  scores = scores.masked_fill(future, -std::numeric_limits<float>::infinity());
+  const torch::Tensor ctx = torch::matmul(torch::softmax(scores, -1), v);  // (B, H, T, hd)
+  return out->forward(ctx.transpose(1, 2).reshape({B, T, d}));
+}
+
+TransformerLayerImpl::TransformerLayerImpl(int64_t d_model, const TransformerConfig& cfg) : pre_ln_(cfg.pre_ln) {
+  if (cfg.ffn_mult < 1)
+    throw std::invalid_argument("TransformerEncoder: transformer.ffn_mult must be >= 1, got " + std::to_string(cfg.ffn_mult));
+  if (!(cfg.dropout >= 0.0 && cfg.dropout < 1.0))
+    throw std::invalid_argument("TransformerEncoder: transformer.dropout must be in [0, 1), got " + std::to_string(cfg.dropout));
+  attn_ = register_module("attn", CausalSelfAttention(d_model, cfg.n_heads));
+  ln1_ = register_module("ln1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({d_model})));
+  ln2_ = register_module("ln2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({d_model})));
+  ffn_ = register_module("ffn", torch::nn::Sequential(torch::nn::Linear(d_model, cfg.ffn_mult * d_model), torch::nn::ReLU(),
+                                                      torch::nn::Linear(cfg.ffn_mult * d_model, d_model)));
+  dropout_ = register_module("dropout", torch::nn::Dropout(cfg.dropout));
+}
+
+torch::Tensor TransformerLayerImpl::forward(const torch::Tensor& x) {
+  if (pre_ln_) {
+    torch::Tensor h = x + dropout_->forward(torch::relu(attn_->forward(ln1_->forward(x))));
+    return h + dropout_->forward(torch::relu(ffn_->forward(ln2_->forward(h))));
+  }
+  torch::Tensor h = ln1_->forward(x + dropout_->forward(torch::relu(attn_->forward(x))));
+  return ln2_->forward(h + dropout_->forward(torch::relu(ffn_->forward(h))));
+}
+
+TransformerEncoderImpl::TransformerEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape,
+                                               int64_t sequence_length)
+    : EncoderImpl(cfg, std::move(obs_shape), sequence_length) {
+  if (cfg.transformer.n_layers < 1)
+    throw std::invalid_argument("TransformerEncoder: transformer.n_layers must be >= 1, got " +
+                                std::to_string(cfg.transformer.n_layers));
+  pos_emb_ = register_parameter("pos_emb", torch::zeros({sequence_length, cfg.d_model}));
+  for (int64_t i = 0; i < cfg.transformer.n_layers; ++i) {
+    layers_.push_back(register_module("layer" + std::to_string(i), TransformerLayer(cfg.d_model, cfg.transformer)));
+    init_dtqn(*layers_.back());
+  }
+}
+
+torch::Tensor TransformerEncoderImpl::encode(const torch::Tensor& emb) {
+  const int64_t T = emb.size(1);
+  TORCH_CHECK(T <= pos_emb_.size(0), "TransformerEncoder: sequence length T = ", T,
+              " exceeds the positional table built for sequence_length = ", pos_emb_.size(0));
+  torch::Tensor x = emb + pos_emb_.narrow(0, 0, T);
+  for (auto& layer : layers_) x = layer->forward(x);
+  return x.select(1, T - 1);
+}
+
+}  // namespace mdqn::models

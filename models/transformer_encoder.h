@@ -1,0 +1,54 @@
+#pragma once
+// DTQN-style transformer encoder (Esslinger et al. 2022; spec E.2 of pong-and-dqn-conventions.md):
+// learned positional embedding (zeros at init), causal self-attention, post-LN by default.
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "models/encoder.h"
+
+namespace mdqn::models {
+
+/// Causal multi-head self-attention on (B, T, d_model); position t attends to positions <= t.
+class CausalSelfAttentionImpl : public torch::nn::Module {
+ public:
+  CausalSelfAttentionImpl(int64_t d_model, int64_t n_heads);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::nn::Linear qkv{nullptr}, out{nullptr};
+
+ private:
+  int64_t n_heads_;
+};
+TORCH_MODULE(CausalSelfAttention);
+
+/// One DTQN layer. Post-LN: x = LN1(x + ReLU(attn(x))); x = LN2(x + ReLU(ffn(x))).
+/// Pre-LN ("identity map reordering"): x += ReLU(attn(LN1(x))); x += ReLU(ffn(LN2(x))).
+class TransformerLayerImpl : public torch::nn::Module {
+ public:
+  TransformerLayerImpl(int64_t d_model, const TransformerConfig& cfg);
+  torch::Tensor forward(const torch::Tensor& x);
+
+ private:
+  bool pre_ln_;
+  CausalSelfAttention attn_{nullptr};
+  torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
+  torch::nn::Sequential ffn_{nullptr};
+  torch::nn::Dropout dropout_{nullptr};
+};
+TORCH_MODULE(TransformerLayer);
+
+/// Accepts 1 <= T <= sequence_length (position i uses row i of the table). Init as DTQN: normal(0,
+/// 0.02) linear weights, zero biases, LayerNorm weight 1, positional table zeros.
+class TransformerEncoderImpl : public EncoderImpl {
+ public:
+  TransformerEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length);
+
+ protected:
+  torch::Tensor encode(const torch::Tensor& emb) override;
+
+ private:
+  torch::Tensor pos_emb_;  // (sequence_length, d_model)
+  std::vector<TransformerLayer> layers_;
+};
+
+}  // namespace mdqn::models

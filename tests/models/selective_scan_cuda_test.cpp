@@ -1,0 +1,240 @@
+// [cuda] tests of ops::selective_scan on a GPU: the float32 CUDA kernels against the CPU op run in
+// float64 on the same (float32-rounded) inputs, forward and every gradient, over the spec §7 grid,
+// the official chunk-boundary lengths, every state-size mapping, grouped B/C, RL shapes, strided
+// inputs and edge values; bit-identical repeated backward; CPU/CUDA mixes rejected by name.
+// Compiled only when MDQN_HAS_CUDA_OPS; each case returns with a WARN when no CUDA device is present.
+#include "tests/models/catch_torch.h"
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "models/ops/selective_scan.h"
+#include "tests/models/tensor_checks.h"
+
+namespace {
+
+using mdqn::testing::mismatch;
+
+struct Shape {
+  int64_t Bsz = 2, Dm = 4, L = 128, N = 8, G = 1;
+  bool has_D = true, has_z = true, has_bias = true, softplus = true;
+};
+
+std::string describe(const Shape& s) {
+  return "Bsz=" + std::to_string(s.Bsz) + " D=" + std::to_string(s.Dm) + " L=" + std::to_string(s.L) +
+         " N=" + std::to_string(s.N) + " G=" + std::to_string(s.G) + " hasD=" + std::to_string(s.has_D) +
+         " z=" + std::to_string(s.has_z) + " bias=" + std::to_string(s.has_bias) +
+         " softplus=" + std::to_string(s.softplus);
+}
+
+// Inputs as in mamba-ssm's test_selective_scan (A = -0.5 U, delta = 0.5 U, bias = 0.5 U, rest N(0,1)),
+// float32 on the CPU, drawn from a fresh seed per case.
+std::vector<torch::Tensor> make_inputs(const Shape& s, uint64_t seed) {
+  torch::manual_seed(seed);
+  const auto o = torch::TensorOptions().dtype(torch::kFloat32);
+  const std::vector<int64_t> bc = s.G == 1 ? std::vector<int64_t>{s.Bsz, s.N, s.L}
+                                           : std::vector<int64_t>{s.Bsz, s.G, s.N, s.L};
+  std::vector<torch::Tensor> in = {torch::randn({s.Bsz, s.Dm, s.L}, o), 0.5 * torch::rand({s.Bsz, s.Dm, s.L}, o),
+                                   -0.5 * torch::rand({s.Dm, s.N}, o),  torch::randn(bc, o),
+                                   torch::randn(bc, o),                 torch::Tensor(),
+                                   torch::Tensor(),                     torch::Tensor()};
+  if (s.has_D) in[5] = torch::randn({s.Dm}, o);
+  if (s.has_z) in[6] = torch::randn({s.Bsz, s.Dm, s.L}, o);
+  if (s.has_bias) in[7] = 0.5 * torch::rand({s.Dm}, o);
+  return in;
+}
+
+c10::optional<torch::Tensor> opt(const torch::Tensor& t) {
+  return t.defined() ? c10::optional<torch::Tensor>(t) : c10::nullopt;
+}
+
+// Leaf copies of `in` on `device` in `dtype`, requiring grad.
+std::vector<torch::Tensor> leaves(const std::vector<torch::Tensor>& in, torch::Device device, torch::Dtype dtype) {
+  std::vector<torch::Tensor> out;
+  for (const auto& t : in)
+    out.push_back(t.defined() ? t.to(device, dtype).detach().requires_grad_(true) : torch::Tensor());
+  return out;
+}
+
+// Output and the gradients of the 8 inputs (undefined where the input is absent) for upstream g.
+std::vector<torch::Tensor> run(const std::vector<torch::Tensor>& x, const torch::Tensor& g, bool softplus) {
+  torch::Tensor out =
+      mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), softplus);
+  out.backward(g);
+  std::vector<torch::Tensor> r = {out.detach()};
+  for (const auto& t : x) r.push_back(t.defined() ? t.grad() : torch::Tensor());
+  return r;
+}
+
+bool have_cuda() {
+  if (torch::cuda::is_available()) return true;
+  WARN("no CUDA device: [cuda] selective_scan checks skipped");
+  return false;
+}
+
+// CUDA float32 vs CPU float64 with mamba-ssm's float32 tolerances (spec §7.2); `scale` widens all.
+void check_against_cpu(const Shape& s, uint64_t seed, double scale = 1.0,
+                       const std::vector<torch::Tensor>* given = nullptr) {
+  INFO(describe(s) << " seed=" << seed);
+  const std::vector<torch::Tensor> in = given ? *given : make_inputs(s, seed);
+  const torch::Tensor g = torch::randn({s.Bsz, s.Dm, s.L});
+  const auto ref = run(leaves(in, torch::kCPU, torch::kFloat64), g.to(torch::kFloat64), s.softplus);
+  const auto got = run(leaves(in, torch::kCUDA, torch::kFloat32), g.to(torch::kCUDA), s.softplus);
+  const double rtol = 6e-4 * scale, atol = 2e-3 * scale;
+  const double rtolw = (s.has_z ? std::max(1e-3, 6e-4) : 1e-3) * scale;
+  const double atolw = (s.has_z ? std::max(1e-3, 2e-3) : 1e-3) * scale;
+  // out, du, ddelta, dA, dB, dC, dD, dz, ddelta_bias
+  const char* names[] = {"out", "du", "ddelta", "dA", "dB", "dC", "dD", "dz", "ddelta_bias"};
+  const double rt[] = {rtol, 2 * rtol, 5 * rtol, rtolw, rtol, rtol, rtolw, rtolw, rtolw};
+  const double at[] = {atol, 2 * atol, 10 * atol, 5 * atolw, atol, atol, atolw, atolw, atolw};
+  for (size_t i = 0; i < 9; ++i) {
+    INFO(names[i]);
+    REQUIRE(ref[i].defined() == got[i].defined());
+    if (!ref[i].defined()) continue;
+    const torch::Tensor a = got[i].cpu();
+    CHECK(a.isfinite().all().item<bool>());
+    CHECK(mismatch(a, ref[i], rt[i], at[i]) == "");
+  }
+}
+
+}  // namespace
+
+TEST_CASE("selective_scan cuda: the official float32 grid (L 128..4096, G 1 and 2) matches the CPU op",
+          "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  uint64_t seed = 100;
+  for (int64_t L : {128, 256, 512, 1024, 2048, 4096})
+    for (int64_t G : {1, 2}) {
+      Shape s;
+      s.L = L, s.G = G;
+      check_against_cpu(s, seed++);
+    }
+}
+
+TEST_CASE("selective_scan cuda: chunk-boundary and odd lengths match the CPU op", "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  uint64_t seed = 200;
+  for (int64_t L : {1, 2, 3, 7, 8, 9, 15, 16, 17, 32, 64, 372, 784, 1134, 2047, 2049, 4097}) {
+    Shape s;
+    s.L = L, s.G = L % 2 ? 2 : 1;
+    check_against_cpu(s, seed++);
+  }
+}
+
+TEST_CASE("selective_scan cuda: every state-size mapping (lanes x states per lane) matches the CPU op",
+          "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  uint64_t seed = 300;
+  for (int64_t N : {1, 2, 3, 4, 8, 16, 24, 32, 33, 64, 100, 128, 200, 256})
+    for (int64_t L : {10, 37}) {
+      Shape s;
+      s.N = N, s.L = L, s.Dm = 6, s.G = 2;
+      check_against_cpu(s, seed++);
+    }
+}
+
+TEST_CASE("selective_scan cuda: every combination of D, z, delta_bias and softplus matches the CPU op",
+          "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  uint64_t seed = 400;
+  for (int mask = 0; mask < 16; ++mask) {
+    Shape s;
+    s.L = 50, s.N = 16;
+    s.has_D = mask & 1, s.has_z = mask & 2, s.has_bias = mask & 4, s.softplus = mask & 8;
+    check_against_cpu(s, seed++);
+  }
+}
+
+TEST_CASE("selective_scan cuda: RL shapes and wide grouped channels match the CPU op",
+          "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  const Shape shapes[] = {
+      {64, 256, 8, 32, 1},   // the RL shape of issue 8
+      {64, 128, 10, 16, 1},  // spec §6.3
+      {4, 300, 33, 16, 3},   // channels not a multiple of a block's rows, three groups
+      {3, 1000, 70, 8, 4},   // many blocks per group: the dB/dC reduction over blocks
+      {2, 96, 600, 64, 2},   // two states per lane, long enough for many checkpoints
+  };
+  uint64_t seed = 500;
+  for (const Shape& s : shapes) check_against_cpu(s, seed++);
+}
+
+TEST_CASE("selective_scan cuda: strided inputs and edge values match the CPU op", "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  Shape s;
+  s.Bsz = 3, s.Dm = 8, s.L = 40, s.N = 16, s.G = 2;
+  SECTION("u, delta and z laid out (D, Bsz, L) as the Mamba block passes them; B, C time-strided") {
+    auto in = make_inputs(s, 600);
+    for (int i : {0, 1, 6}) in[i] = in[i].transpose(0, 1).contiguous().transpose(0, 1);
+    for (int i : {3, 4}) in[i] = torch::cat({in[i], in[i]}, -1).narrow(-1, 1, s.L);  // odd offset, no 16-byte loads
+    check_against_cpu(s, 600, 1.0, &in);
+  }
+  SECTION("delta + bias above 20: the softplus identity branch") {
+    auto in = make_inputs(s, 601);
+    in[1] = in[1] + 25.0;
+    in[2] = in[2] * 0.01;
+    check_against_cpu(s, 601, 1.0, &in);
+  }
+  SECTION("very negative delta: decay -> 1") {
+    auto in = make_inputs(s, 602);
+    in[1] = in[1] - 30.0;
+    check_against_cpu(s, 602, 1.0, &in);
+  }
+  SECTION("large |A| dt: decay underflows to 0") {
+    auto in = make_inputs(s, 603);
+    in[2] = in[2] * 400.0 - 100.0;
+    check_against_cpu(s, 603, 1.0, &in);
+  }
+}
+
+TEST_CASE("selective_scan cuda: two backward passes give bit-identical gradients", "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  const Shape s{8, 512, 300, 16, 2};
+  const auto in = make_inputs(s, 700);
+  const torch::Tensor g = torch::randn({s.Bsz, s.Dm, s.L}).to(torch::kCUDA);
+  const auto a = run(leaves(in, torch::kCUDA, torch::kFloat32), g, true);
+  const auto b = run(leaves(in, torch::kCUDA, torch::kFloat32), g, true);
+  for (size_t i = 0; i < a.size(); ++i) {
+    INFO("output " << i);
+    if (a[i].defined()) CHECK(torch::equal(a[i], b[i]));
+  }
+}
+
+TEST_CASE("selective_scan cuda: CPU/CUDA mixes and float64 on CUDA raise errors naming the argument",
+          "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  const Shape s;
+  const auto in = make_inputs(s, 800);
+  std::vector<torch::Tensor> x;
+  for (const auto& t : in) x.push_back(t.defined() ? t.to(torch::kCUDA) : t);
+  auto call = [](const std::vector<torch::Tensor>& v) {
+    return mdqn::ops::selective_scan(v[0], v[1], v[2], v[3], v[4], opt(v[5]), opt(v[6]), opt(v[7]), true);
+  };
+  for (int i : {1, 2, 3, 4, 5, 6, 7}) {
+    const char* names[] = {"u", "delta", "A", "B", "C", "D", "z", "delta_bias"};
+    auto mixed = x;
+    mixed[i] = in[i];  // this one stays on the CPU
+    INFO(names[i]);
+    CHECK_THROWS_WITH(call(mixed), Catch::Contains(std::string("'") + names[i] + "'") && Catch::Contains("device"));
+  }
+  std::vector<torch::Tensor> dbl;
+  for (const auto& t : x) dbl.push_back(t.defined() ? t.to(torch::kFloat64) : t);
+  CHECK_THROWS_WITH(call(dbl), Catch::Contains("float32") && Catch::Contains("'u'"));
+}
+
+TEST_CASE("selective_scan cuda: the no-grad forward equals the autograd forward",
+          "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  const Shape s{16, 64, 200, 16, 1};
+  const auto in = make_inputs(s, 900);
+  std::vector<torch::Tensor> x;
+  for (const auto& t : in) x.push_back(t.defined() ? t.to(torch::kCUDA) : t);
+  torch::Tensor plain;
+  {
+    torch::NoGradGuard no_grad;
+    plain = mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), true);
+  }
+  const auto graded = run(leaves(in, torch::kCUDA, torch::kFloat32), torch::ones({s.Bsz, s.Dm, s.L}).cuda(), true);
+  CHECK(torch::equal(plain, graded[0]));
+}
