@@ -138,27 +138,55 @@ double Road::steering_control(const Vehicle& v, int target_lane) const {
   return clip(std::atan(2.0 * std::tan(slip)), -kMaxSteering, kMaxSteering);
 }
 
+void Road::index_lanes() {
+  lane_index_.resize(static_cast<size_t>(lanes_));
+  for (int l = 0; l < lanes_; ++l) {
+    auto& entries = lane_index_[static_cast<size_t>(l)];
+    entries.clear();
+    const double y0 = lane_y(l);
+    const int n = static_cast<int>(vehicles_.size());
+    for (int j = 0; j < n; ++j) {
+      const Vehicle& u = vehicles_[static_cast<size_t>(j)];
+      // on_lane with margin 1: a vehicle mid lane change can count in two lanes (quirk Q13).
+      if (std::abs(u.y - y0) <= k::kLaneWidth / 2.0 + 1.0 && -k::kLaneVehicleLength <= u.x &&
+          u.x < k::kLaneLength + k::kLaneVehicleLength)
+        entries.push_back({u.x, j});
+    }
+    // Insertion sort: the lists are nearly sorted already, since traffic keeps its order.
+    for (size_t a = 1; a < entries.size(); ++a) {
+      const LaneEntry e = entries[a];
+      size_t b = a;
+      while (b > 0 && (entries[b - 1].x > e.x || (entries[b - 1].x == e.x && entries[b - 1].index > e.index))) {
+        entries[b] = entries[b - 1];
+        --b;
+      }
+      entries[b] = e;
+    }
+  }
+}
+
 Road::Neighbours Road::neighbours(int vi, int lane) const {
+  // Upstream scans the road list: front = smallest s_U >= s (ties: the later vehicle in list
+  // order), rear = largest s_U < s (ties: the earlier one). The sorted lane list gives the same.
   const double s = vehicles_[static_cast<size_t>(vi)].x;
-  const double y0 = lane_y(lane);
+  const auto& entries = lane_index_[static_cast<size_t>(lane)];
   Neighbours nb;
-  double s_front = 0, s_rear = 0;
-  const int n = static_cast<int>(vehicles_.size());
-  for (int j = 0; j < n; ++j) {
-    if (j == vi) continue;
-    const Vehicle& u = vehicles_[static_cast<size_t>(j)];
-    // on_lane with margin 1: a vehicle mid lane change can count in two lanes (quirk Q13).
-    if (!(std::abs(u.y - y0) <= k::kLaneWidth / 2.0 + 1.0 && -k::kLaneVehicleLength <= u.x &&
-          u.x < k::kLaneLength + k::kLaneVehicleLength))
-      continue;
-    if (s <= u.x && (nb.front < 0 || u.x <= s_front)) {
-      s_front = u.x;
-      nb.front = j;
-    }
-    if (u.x < s && (nb.rear < 0 || u.x > s_rear)) {
-      s_rear = u.x;
-      nb.rear = j;
-    }
+  const size_t n = entries.size();
+  size_t p = 0;
+  while (p < n && entries[p].x < s) ++p;
+  if (p > 0) {
+    size_t q = p - 1;
+    while (q > 0 && entries[q - 1].x == entries[q].x) --q;
+    nb.rear = entries[q].index;
+  }
+  size_t f = p;
+  while (f < n && entries[f].index == vi) ++f;
+  if (f < n) {
+    const double xf = entries[f].x;
+    size_t last = f;
+    for (size_t m = f + 1; m < n && entries[m].x == xf; ++m)
+      if (entries[m].index != vi) last = m;
+    nb.front = entries[last].index;
   }
   return nb;
 }
@@ -171,15 +199,19 @@ double Road::desired_gap(int ego, int front) const {
   return k::kDistanceWanted + e.speed * k::kTimeWanted + e.speed * dv / (2.0 * std::sqrt(ab));
 }
 
-double Road::idm(int caller, int ego, int front) const {
-  if (ego < 0) return 0.0;
+double Road::idm_free_term(int caller, int ego) const {
   const Vehicle& e = vehicles_[static_cast<size_t>(ego)];
   const double v0 = clip(e.target_speed, 0.0, k::kSpeedLimit);
   const double ratio = std::max(e.speed, 0.0) / std::abs(not_zero(v0));
-  double acc = k::kComfortAccMax * (1.0 - std::pow(ratio, vehicles_[static_cast<size_t>(caller)].delta));
+  return k::kComfortAccMax * (1.0 - std::pow(ratio, vehicles_[static_cast<size_t>(caller)].delta));
+}
+
+double Road::idm(int caller, int ego, int front, const double* free_term) const {
+  if (ego < 0) return 0.0;
+  double acc = free_term ? *free_term : idm_free_term(caller, ego);
   if (front >= 0) {
     // Centre-to-centre distance; the desired gap is not clamped at 0 (quirk Q12).
-    const double d = vehicles_[static_cast<size_t>(front)].x - e.x;
+    const double d = vehicles_[static_cast<size_t>(front)].x - vehicles_[static_cast<size_t>(ego)].x;
     const double q = desired_gap(ego, front) / not_zero(d);
     acc -= k::kComfortAccMax * (q * q);
   }
@@ -191,8 +223,9 @@ bool Road::mobil(int i, int lane) const {
   const double new_following_pred_a = idm(i, nn.rear, i);
   if (new_following_pred_a < -k::kLaneChangeMaxBrakingImposed) return false;
   const Neighbours on = neighbours(i, vehicles_[static_cast<size_t>(i)].lane);
-  const double self_pred_a = idm(i, i, nn.front);
-  const double self_a = idm(i, i, on.front);
+  const double free_term = idm_free_term(i, i);
+  const double self_pred_a = idm(i, i, nn.front, &free_term);
+  const double self_a = idm(i, i, on.front, &free_term);
   // POLITENESS is 0, so the followers' terms add exactly 0 and are not evaluated.
   return !(self_pred_a - self_a < k::kLaneChangeMinAccGain);
 }
@@ -233,13 +266,16 @@ void Road::act_traffic(int i) {
   change_lane_policy(i);
   Vehicle& v = vehicles_[static_cast<size_t>(i)];
   const double steering = clip(steering_control(v, v.target_lane), -kMaxSteering, kMaxSteering);
-  double acc = idm(i, i, neighbours(i, v.lane).front);
-  if (v.lane != v.target_lane) acc = std::min(acc, idm(i, i, neighbours(i, v.target_lane).front));
+  // The free-road term depends on this vehicle only: computed once for both lanes (pow is costly).
+  const double free_term = idm_free_term(i, i);
+  double acc = idm(i, i, neighbours(i, v.lane).front, &free_term);
+  if (v.lane != v.target_lane) acc = std::min(acc, idm(i, i, neighbours(i, v.target_lane).front, &free_term));
   v.steering = steering;
   v.acceleration = clip(acc, -k::kAccMax, k::kAccMax);
 }
 
 void Road::act() {
+  index_lanes();
   Vehicle& e = vehicles_[0];
   e.steering = clip(steering_control(e, e.target_lane), -kMaxSteering, kMaxSteering);
   e.acceleration = kKpA * (e.target_speed - e.speed);  // the ego command is not clipped to +-6
@@ -274,10 +310,19 @@ void Road::integrate(Vehicle& v, double dt) {
 
 void Road::step(double dt) {
   for (Vehicle& v : vehicles_) integrate(v, dt);
+  // Pairs (i < j) in upstream's order, skipping those where neither vehicle checks collisions.
+  checking_.clear();
   const size_t n = vehicles_.size();
   for (size_t i = 0; i < n; ++i)
-    for (size_t j = i + 1; j < n; ++j)
-      if (vehicles_[i].check_collisions || vehicles_[j].check_collisions) handle_collision(vehicles_[i], vehicles_[j], dt);
+    if (vehicles_[i].check_collisions) checking_.push_back(static_cast<int>(i));
+  for (size_t i = 0; i < n; ++i) {
+    if (vehicles_[i].check_collisions) {
+      for (size_t j = i + 1; j < n; ++j) handle_collision(vehicles_[i], vehicles_[j], dt);
+    } else {
+      for (int j : checking_)
+        if (static_cast<size_t>(j) > i) handle_collision(vehicles_[i], vehicles_[static_cast<size_t>(j)], dt);
+    }
+  }
 }
 
 }  // namespace mdqn::envs::highway

@@ -81,8 +81,18 @@ class Road {
     int front = -1;
     int rear = -1;
   };
+  /// A vehicle counted on a lane for the neighbour search (on_lane with margin 1).
+  struct LaneEntry {
+    double x;
+    int index;
+  };
+  /// Rebuilds the per-lane lists, sorted by (x, index); positions do not change during act().
+  void index_lanes();
   Neighbours neighbours(int v, int lane) const;
-  double idm(int caller, int ego, int front) const;
+  /// IDM acceleration of `ego` behind `front` with `caller`'s parameters; `free_term`, when given,
+  /// is the already computed a * (1 - (v / v0)^delta) of this (caller, ego) pair.
+  double idm(int caller, int ego, int front, const double* free_term = nullptr) const;
+  double idm_free_term(int caller, int ego) const;
   double desired_gap(int ego, int front) const;
   double steering_control(const Vehicle& v, int target_lane) const;
   void act_traffic(int i);
@@ -94,6 +104,8 @@ class Road {
 
   int lanes_;
   std::vector<Vehicle> vehicles_;
+  std::vector<std::vector<LaneEntry>> lane_index_;  ///< per lane, valid during act()
+  std::vector<int> checking_;                       ///< vehicles with check_collisions
 };
 
 /// Upstream's utils.wrap_to_pi: ((x + pi) mod 2 pi) - pi with numpy's floored modulo.
