@@ -18,5 +18,7 @@ struct Benchmark {
 const std::vector<Benchmark>& benchmarks();
 
 std::vector<BenchReport> bench_blas(const BenchOptions& o);
+/// Env steps/s (C++, random policy) vs the upstream Python env; experiments/bench/bench_env.cpp.
+std::vector<BenchReport> bench_env(const BenchOptions& o);
 
 }  // namespace mdqn::experiments
