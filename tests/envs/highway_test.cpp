@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "envs/highway/highway_env.h"
+#include "envs/highway/highway_render.h"
 #include "envs/numpy_rng/numpy_rng.h"
 #include "envs/registry.h"
 
@@ -247,4 +248,21 @@ TEST_CASE("highway-fast-v0: rewards, lengths and scripted-policy returns match u
     CHECK(sum / 200 == Approx(row.mean).margin(0.005));
     if (row.action == 4) CHECK(crashes <= 10);
   }
+}
+
+TEST_CASE("highway-fast-v0: top-view rendering draws the ego in green at 30 % of the width", "[envs][highway][render]") {
+  HighwayEnv env;
+  env.reset(0);
+  if (!mdqn::envs::highway::can_render()) {
+    CHECK_THROWS_AS(mdqn::envs::highway::render_rgb(env), std::runtime_error);
+    WARN("built without OpenCV: rendering not available");
+    return;
+  }
+  const auto img = mdqn::envs::highway::render_rgb(env, 600, 150);
+  REQUIRE(img.size() == 600u * 150u * 3u);
+  const size_t centre = (75u * 600u + 180u) * 3u;  // the ego's centre pixel
+  CHECK(img[centre] == 50);
+  CHECK(img[centre + 1] == 200);
+  CHECK(img[centre + 2] == 0);
+  CHECK_THROWS_AS(mdqn::envs::highway::render_rgb(env, 0, 150), std::invalid_argument);
 }
