@@ -9,5 +9,6 @@ mdqn_add_test_binary(mdqn_envs_tests mdqn::envs SOURCES
 )
 # Atari tests only where an ALE backend was configured (cmake/Ale.cmake).
 if(MDQN_HAVE_ALE)
-  target_sources(mdqn_envs_tests PRIVATE atari_md5_test.cpp atari_preprocessing_test.cpp atari_env_test.cpp)
+  target_sources(mdqn_envs_tests PRIVATE atari_md5_test.cpp atari_preprocessing_test.cpp atari_env_test.cpp
+                                         atari_bench_test.cpp)
 endif()
