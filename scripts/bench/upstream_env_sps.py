@@ -5,7 +5,8 @@ The reference side of `mdqn bench env`: prints one JSON line
   {"env": ID, "steps": N, "wall_seconds": S, "cpu_seconds": C, "steps_per_s": N/S,
    "steps_per_cpu_s": N/C, "episodes": E, "versions": {...}}
 and exits 0; exits 3 with {"env": ID, "error": "..."} when the upstream package is missing, and 2
-for an unknown env id. Supported ids: highway-fast-v0 (highway-env), LunarLander-v3 (gymnasium[box2d]).
+for an unknown env id. Supported ids: highway-fast-v0 (highway-env), LunarLander-v3 (gymnasium[box2d]),
+ALE/Pong-v5 and PongNoFrameskip-v4 (ale-py; wrapped to 84x84 grayscale like ours, see make()).
 Environments are built with gymnasium.make, i.e. as users get them (default wrappers included).
 
 Usage: .venv/bin/python scripts/bench/upstream_env_sps.py --env highway-fast-v0 [--seconds 10]
@@ -15,7 +16,7 @@ import json
 import sys
 import time
 
-SUPPORTED = ("highway-fast-v0", "LunarLander-v3")
+SUPPORTED = ("highway-fast-v0", "LunarLander-v3", "ALE/Pong-v5", "PongNoFrameskip-v4")
 
 
 def make(env_id):
@@ -30,6 +31,14 @@ def make(env_id):
         import Box2D  # noqa: F401  (gymnasium[box2d])
 
         versions["box2d"] = getattr(Box2D, "__version__", "?")
+    elif env_id in ("ALE/Pong-v5", "PongNoFrameskip-v4"):
+        import ale_py
+
+        gym.register_envs(ale_py)
+        versions["ale-py"] = ale_py.__version__
+        # Our Pong observation is the 84x84 grayscale frame: do the same work (cv2 inside both wrappers).
+        env = gym.wrappers.GrayscaleObservation(gym.make(env_id))
+        return gym.wrappers.ResizeObservation(env, (84, 84)), versions
     return gym.make(env_id), versions
 
 
