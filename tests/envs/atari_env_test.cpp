@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "envs/atari/atari_env.h"
@@ -241,4 +242,27 @@ TEST_CASE("the registry lists both Pong ids", "[envs][atari]") {
   const auto ids = mdqn::envs::registered_ids();
   CHECK(std::count(ids.begin(), ids.end(), "ALE/Pong-v5") == 1);
   CHECK(std::count(ids.begin(), ids.end(), "PongNoFrameskip-v4") == 1);
+}
+
+TEST_CASE("Atari envs run from other threads and give the same episodes there", "[envs][atari]") {
+  // The embedded interpreter releases the GIL between calls, so any thread may step an env.
+  mdqn::envs::EnvOptions raw = {{"grayscale_obs", "false"}, {"screen_size", "0"}};
+  auto episode = [&raw](uint64_t seed) {
+    AtariEnv env(parse_atari_options("ALE/Pong-v5", raw));
+    env.reset_frame(seed);
+    std::string digest;
+    for (int t = 0; t < 60; ++t) {
+      env.step_frame(t % 6);
+      digest += md5_of(env.frame());
+    }
+    return digest;
+  };
+  const std::string here_a = episode(21), here_b = episode(22);
+  std::string there_a, there_b;
+  std::thread ta([&] { there_a = episode(21); });
+  std::thread tb([&] { there_b = episode(22); });
+  ta.join();
+  tb.join();
+  CHECK(there_a == here_a);
+  CHECK(there_b == here_b);
 }
