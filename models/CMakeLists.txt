@@ -28,3 +28,8 @@ if(MDQN_HAS_CUDA_OPS)
                                                CUDA_STANDARD 17 CUDA_STANDARD_REQUIRED ON)
 endif()
 mdqn_set_warnings(mdqn_models)
+# The fused scan's N-lane loops only vectorise when GCC may if-convert float compares and
+# float->int conversions; this changes no result (no reassociation, unlike -ffast-math).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(ops/selective_scan/selective_scan_cpu.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+endif()

@@ -18,7 +18,7 @@ inline float exp_lane(float x) {
   const float xc = std::min(std::max(x, -87.0f), 88.0f);
   const float t = xc * 1.44269504088896341f + 0.5f;
   float fi = static_cast<float>(static_cast<int32_t>(t));
-  fi = fi > t ? fi - 1.0f : fi;
+  fi -= static_cast<float>(fi > t);  // truncation -> floor, as arithmetic so GCC if-converts it
   float r = xc - fi * 0.693359375f;
   r = r + fi * 2.12194440e-4f;
   float poly = 1.9875691500e-4f;
@@ -31,7 +31,7 @@ inline float exp_lane(float x) {
   const int32_t bits = (static_cast<int32_t>(fi) + 127) << 23;
   float scale;
   std::memcpy(&scale, &bits, sizeof(scale));
-  return x < -87.0f ? 0.0f : poly * scale;
+  return poly * scale * static_cast<float>(x >= -87.0f);  // exact 0 below the float range
 }
 // Double is the gradcheck path: accuracy over speed.
 inline double exp_lane(double x) { return std::exp(x); }
