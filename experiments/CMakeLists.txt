@@ -7,6 +7,7 @@ add_library(mdqn_experiments
   bench/bench_report.cpp
   bench/benchmarks.cpp
   bench/bench_blas.cpp
+  bench/bench_scan.cpp
   bench/bench_env.cpp
 )
 add_library(mdqn::experiments ALIAS mdqn_experiments)

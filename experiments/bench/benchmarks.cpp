@@ -6,6 +6,7 @@ namespace mdqn::experiments {
 const std::vector<Benchmark>& benchmarks() {
   static const std::vector<Benchmark> all = {
       {"blas", "which BLAS is loaded and matmul GFLOP/s", bench_blas},
+      {"scan", "fused CPU selective scan vs the composed-op reference; Mamba vs LSTM encoder", bench_scan},
       {"env", "env steps/s with a random policy, and the ratio to the upstream Python env", bench_env},
   };
   return all;

@@ -18,6 +18,8 @@ struct Benchmark {
 const std::vector<Benchmark>& benchmarks();
 
 std::vector<BenchReport> bench_blas(const BenchOptions& o);
+/// Fused CPU selective scan vs reference, Mamba vs LSTM encoder; experiments/bench/bench_scan.cpp.
+std::vector<BenchReport> bench_scan(const BenchOptions& o);
 /// Env steps/s (C++, random policy) vs the upstream Python env; experiments/bench/bench_env.cpp.
 std::vector<BenchReport> bench_env(const BenchOptions& o);
 
