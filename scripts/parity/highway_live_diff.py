@@ -26,6 +26,7 @@ def main():
     p.add_argument("--policies", default="random,idle,slower,lane_right,faster")
     p.add_argument("--seed-base", type=int, default=None, help="first seed (default: fresh random)")
     p.add_argument("--keep", help="also copy the recorded trace here")
+    p.add_argument("--config", nargs="*", default=[], metavar="KEY=VALUE", help="upstream config overrides")
     args = p.parse_args()
 
     try:
@@ -43,7 +44,7 @@ def main():
         trace = os.path.join(tmp, "highway_live.txt")
         rc = subprocess.call([sys.executable, os.path.join(HERE, "highway_traces.py"), "--out", trace,
                               "--seeds", "%d-%d" % (base, last), "--policies", args.policies,
-                              "--action-seed", str(base)])
+                              "--action-seed", str(base)] + (["--config"] + args.config if args.config else []))
         if rc != 0:
             return rc
         if args.keep:

@@ -5,6 +5,7 @@ Each episode is run from reset(seed=s) under one policy to termination or trunca
 holds the actions, observations (float32), rewards, flags and the ego state of every step, in the
 text format read by tests/envs/highway_parity_test.cpp:
 
+    C <key>=<value> ...          (optional, first: upstream config overrides, e.g. lanes_count=4)
     E <seed> <policy> <steps>
     O <25 reset observation values>
     S <action> <reward> <terminated> <truncated> <ego x> <ego y> <ego heading> <ego speed> <25 obs>
@@ -72,11 +73,30 @@ def f32(v):
     return np.format_float_positional(np.float32(v), unique=True, trim="-")
 
 
-def make_env():
+def parse_config(items):
+    """key=value pairs -> dict with int, float, bool or list-of-float values."""
+    config = {}
+    for item in items:
+        key, _, text = item.partition("=")
+        if not key or not text:
+            sys.exit("highway_traces: --config expects key=value, got '%s'" % item)
+        if text in ("true", "false"):
+            value = text == "true"
+        elif text.startswith("["):
+            value = [float(v) for v in text.strip("[]").split(",")]
+        else:
+            value = float(text)
+            if value.is_integer() and "." not in text:
+                value = int(value)
+        config[key] = value
+    return config
+
+
+def make_env(config):
     import gymnasium as gym
     import highway_env  # noqa: F401  (registers the envs)
 
-    return gym.make("highway-fast-v0").unwrapped
+    return gym.make("highway-fast-v0", config=config).unwrapped
 
 
 def run_episode(env, seed, action_fn, max_steps=1000):
@@ -103,6 +123,8 @@ def main(argv=None):
     p.add_argument("--policies", default="random,idle,slower,lane_right,faster")
     p.add_argument("--action-seed", type=int, default=12345, help="seed of the random policy's action stream")
     p.add_argument("--require-exact", action="store_true", help="fail if the oracle is not libm-exact")
+    p.add_argument("--config", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="upstream config overrides, also written to the file for the C++ side")
     args = p.parse_args(argv)
 
     import highway_env
@@ -113,7 +135,8 @@ def main(argv=None):
         if args.require_exact:
             sys.exit("highway_traces: " + msg)
         print("highway_traces: warning: " + msg, file=sys.stderr)
-    env = make_env()
+    config = parse_config(args.config)
+    env = make_env(config)
     seeds = parse_seeds(args.seeds)
     policies = [s.strip() for s in args.policies.split(",") if s.strip()]
     for name in policies:
@@ -125,6 +148,8 @@ def main(argv=None):
         "yes" if exact else "no"),
         "# written by scripts/parity/highway_traces.py --seeds %s --policies %s --action-seed %d" % (
         args.seeds, ",".join(policies), args.action_seed)]
+    if args.config:
+        out.append("C " + " ".join(args.config))
     total = 0
     for name in policies:
         if name == "random":

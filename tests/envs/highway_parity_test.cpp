@@ -27,11 +27,25 @@ void check(const mdqn::test::HighwayParityStats& st) {
 
 TEST_CASE("highway-fast-v0: golden upstream traces match to 1e-6 (30 episodes, 5 policies)", "[envs][highway][parity]") {
   const auto eps = mdqn::test::read_highway_traces(std::string(MDQN_SOURCE_DIR) + "/tests/envs/data/highway_golden.txt");
-  REQUIRE(eps.size() == 30);
+  REQUIRE(eps.episodes.size() == 30);
   const auto st = mdqn::test::replay_highway_traces(eps, 1e-6);
   report("golden", st);
   check(st);
   // The traces were recorded with a libm-exact oracle (see the file header), so we expect bit parity.
+  CHECK(st.exact_values == st.values);
+}
+
+TEST_CASE("highway-fast-v0: golden traces under a non-default config match (4 lanes, 40 vehicles, 15 Hz)",
+          "[envs][highway][parity]") {
+  // Recorded with --config lanes_count=4 vehicles_count=40 simulation_frequency=15 duration=20
+  // ego_spacing=2 vehicles_density=1.5 high_speed_reward=0.3 (the file's "C" line).
+  const auto traces =
+      mdqn::test::read_highway_traces(std::string(MDQN_SOURCE_DIR) + "/tests/envs/data/highway_golden_config.txt");
+  REQUIRE(traces.episodes.size() == 20);
+  REQUIRE(traces.options.at("simulation_frequency") == "15");
+  const auto st = mdqn::test::replay_highway_traces(traces, 1e-6);
+  report("golden, config", st);
+  check(st);
   CHECK(st.exact_values == st.values);
 }
 
@@ -44,7 +58,7 @@ TEST_CASE("highway-fast-v0: live differential run against fresh upstream traces"
     return;
   }
   const auto eps = mdqn::test::read_highway_traces(path);
-  REQUIRE(!eps.empty());
+  REQUIRE(!eps.episodes.empty());
   const auto st = mdqn::test::replay_highway_traces(eps, 1e-6);
   report("live", st);
   check(st);

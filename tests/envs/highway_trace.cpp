@@ -21,10 +21,11 @@ std::vector<float> read_floats(std::istringstream& is, size_t n, const std::stri
 }
 }  // namespace
 
-std::vector<HighwayTraceEpisode> read_highway_traces(const std::string& path) {
+HighwayTraces read_highway_traces(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw std::runtime_error("cannot open trace file " + path);
-  std::vector<HighwayTraceEpisode> eps;
+  HighwayTraces traces;
+  std::vector<HighwayTraceEpisode>& eps = traces.episodes;
   std::string line;
   for (int no = 1; std::getline(f, line); ++no) {
     if (line.empty() || line[0] == '#') continue;
@@ -32,7 +33,13 @@ std::vector<HighwayTraceEpisode> read_highway_traces(const std::string& path) {
     std::istringstream is(line);
     std::string tag;
     is >> tag;
-    if (tag == "E") {
+    if (tag == "C") {
+      for (std::string kv; is >> kv;) {
+        const auto eq = kv.find('=');
+        if (eq == std::string::npos) throw std::runtime_error(where + ": expected key=value, got '" + kv + "'");
+        traces.options[kv.substr(0, eq)] = kv.substr(eq + 1);
+      }
+    } else if (tag == "E") {
       HighwayTraceEpisode e;
       size_t n = 0;
       if (!(is >> e.seed >> e.policy >> n)) throw std::runtime_error(where + ": expected 'E <seed> <policy> <steps>'");
@@ -53,7 +60,7 @@ std::vector<HighwayTraceEpisode> read_highway_traces(const std::string& path) {
       throw std::runtime_error(where + ": unexpected line '" + line.substr(0, 40) + "'");
     }
   }
-  return eps;
+  return traces;
 }
 
 namespace {
@@ -79,10 +86,10 @@ struct Checker {
 };
 }  // namespace
 
-HighwayParityStats replay_highway_traces(const std::vector<HighwayTraceEpisode>& episodes, double tol) {
+HighwayParityStats replay_highway_traces(const HighwayTraces& traces, double tol) {
   HighwayParityStats st;
-  envs::highway::HighwayEnv env;
-  for (const auto& ep : episodes) {
+  envs::highway::HighwayEnv env(envs::highway::highway_config_from_options(traces.options));
+  for (const auto& ep : traces.episodes) {
     ++st.episodes;
     Checker c{st, tol, "seed " + std::to_string(ep.seed) + " " + ep.policy + " reset"};
     c.obs(env.reset(ep.seed), ep.reset_obs);

@@ -2,6 +2,7 @@
 // Reader of the highway-fast-v0 trace files written by scripts/parity/highway_traces.py, and the
 // replay that compares our env with them step by step. The format is documented in that script.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,8 +23,13 @@ struct HighwayTraceEpisode {
   std::vector<HighwayTraceStep> steps;
 };
 
+struct HighwayTraces {
+  std::map<std::string, std::string> options;  ///< upstream config overrides ("C" line)
+  std::vector<HighwayTraceEpisode> episodes;
+};
+
 /// Parses a trace file; throws std::runtime_error with file:line on a malformed line.
-std::vector<HighwayTraceEpisode> read_highway_traces(const std::string& path);
+HighwayTraces read_highway_traces(const std::string& path);
 
 /// Largest deviations seen while replaying traces, and how many values matched bit for bit.
 struct HighwayParityStats {
@@ -40,6 +46,6 @@ struct HighwayParityStats {
 
 /// Replays every episode on a fresh highway-fast-v0 (reset(seed), then the recorded actions) and
 /// records the deviations; a deviation above `tol` is noted in first_failure.
-HighwayParityStats replay_highway_traces(const std::vector<HighwayTraceEpisode>& episodes, double tol);
+HighwayParityStats replay_highway_traces(const HighwayTraces& traces, double tol);
 
 }  // namespace mdqn::test
