@@ -139,9 +139,12 @@ class PythonAleBackend final : public AleBackend {
                            py::array_t<uint8_t>(shape, prev_.data(), no_free));
       step_ = bridge_.attr("step");
       description_ = "ale-py " + py::module_::import("ale_py").attr("__version__").cast<std::string>() +
-                     " (embedded CPython " + py::module_::import("sys").attr("version").cast<std::string>().substr(0, 6) +
+                     " (embedded CPython " + py::module_::import("platform").attr("python_version")().cast<std::string>() +
                      ")";
     } catch (const std::exception& e) {
+      // Drop the references while the GIL is still held: members die only after `gil` is released.
+      step_ = py::object();
+      bridge_ = py::object();
       throw std::runtime_error(python_error("starting ALE", e));
     }
   }
