@@ -9,6 +9,15 @@ add_library(mdqn_experiments
   bench/bench_blas.cpp
   bench/bench_scan.cpp
   bench/bench_env.cpp
+  cli/cmd_table.cpp
+  stats/descriptive.cpp
+  stats/t_test.cpp
+  stats/bootstrap.cpp
+  tables/json_value.cpp
+  tables/run_record.cpp
+  tables/reference.cpp
+  tables/result_table.cpp
+  tables/table_writers.cpp
 )
 add_library(mdqn::experiments ALIAS mdqn_experiments)
 target_include_directories(mdqn_experiments PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,262 @@
+#!/usr/bin/env python3
+"""Training curves of a sweep, like the paper's Figures 4-9.
+
+Reads <sweep>/runs/*/metrics.csv (one row per finished episode) and each run's summary.json, and
+writes into <sweep>/plots/:
+  curves__<env>__<variant>__clip<c>.png   smoothed episode return and smoothed TD loss vs step, one
+                                          line per model (mean over seeds) with a band over seeds
+  summary__<metric>.png                   per env: the summary metric per (model, variant, clip),
+                                          mean +/- sample std (n-1) over seeds, each seed as a dot
+
+Seeds end episodes at different steps, so each seed's curve is interpolated onto a common step grid
+(over the step range all seeds of the line cover) before the mean and band are taken.
+
+Usage: .venv/bin/python scripts/plot_curves.py SWEEP_DIR [--band std|minmax|none]
+       [--metric mean_smoothed_return] [--out DIR] [--points 300]
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import warnings
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; no display on servers
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+MODEL_ORDER = ["mamba", "lstm", "transformer", "dqn"]
+MODEL_NAMES = {"mamba": "Mamba-DQN", "lstm": "LSTM-DQN", "transformer": "Transformer-DQN", "dqn": "DQN",
+               "random": "Random policy"}
+VARIANT_NAMES = {"full": "Full Model", "no_per": "No PER", "no_encoder": "Encoder Removed",
+                 "last_state": "Last-State Buffer"}
+# One fixed colour per model across every figure of a sweep.
+MODEL_COLORS = {"mamba": "tab:red", "lstm": "tab:blue", "transformer": "tab:green", "dqn": "tab:orange",
+                "random": "tab:gray"}
+REQUIRED_COLUMNS = ["step", "episode_return", "smoothed_return", "td_loss", "smoothed_td_loss"]
+
+
+def fail(msg):
+    print("plot_curves: error: " + msg, file=sys.stderr)
+    sys.exit(2)
+
+
+def display_model(m):
+    if m.startswith("constant:"):
+        return "Constant action " + m[len("constant:"):]
+    return MODEL_NAMES.get(m, m)
+
+
+def model_key(m):
+    return (MODEL_ORDER.index(m) if m in MODEL_ORDER else len(MODEL_ORDER), m)
+
+
+def clip_text(c):
+    return "none" if c == 0 else ("%.1f" % c if abs(round(c, 1) - c) < 1e-9 else "%g" % c)
+
+
+def read_summary(path):
+    try:
+        with open(path) as f:
+            s = json.load(f)
+    except (OSError, ValueError) as e:
+        fail("%s: cannot read summary.json: %s" % (path, e))
+    for key, typ in [("env", str), ("model", str), ("variant", str), ("clip", (int, float)), ("seed", int)]:
+        if key not in s:
+            fail("%s: missing key '%s'" % (path, key))
+        if not isinstance(s[key], typ):
+            fail("%s: key '%s': expected %s, got %r" % (path, key, getattr(typ, "__name__", "a number"), s[key]))
+    return s
+
+
+def read_metrics(path):
+    """Columns of metrics.csv as float arrays; empty cells (td_loss before learning starts) are NaN."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        if reader.fieldnames is None:
+            return None
+        missing = [c for c in REQUIRED_COLUMNS if c not in reader.fieldnames]
+        if missing:
+            fail("%s: missing column(s) %s; header is %s" % (path, ", ".join(missing), ",".join(reader.fieldnames)))
+        cols = defaultdict(list)
+        for lineno, row in enumerate(reader, start=2):
+            for c in REQUIRED_COLUMNS:
+                v = row.get(c)
+                try:
+                    cols[c].append(float(v) if v not in (None, "") else math.nan)
+                except ValueError:
+                    fail("%s:%d: column '%s': expected a number, got %r" % (path, lineno, c, v))
+    if not cols["step"]:
+        return None
+    return {c: np.asarray(v, dtype=float) for c, v in cols.items()}
+
+
+def load_runs(sweep):
+    runs_dir = os.path.join(sweep, "runs")
+    if not os.path.isdir(runs_dir):
+        fail("%s: expected a runs/ folder, not found" % sweep)
+    runs, skipped = [], []
+    for name in sorted(os.listdir(runs_dir)):
+        d = os.path.join(runs_dir, name)
+        if not os.path.isdir(d):
+            continue
+        summary, metrics = os.path.join(d, "summary.json"), os.path.join(d, "metrics.csv")
+        if not os.path.exists(summary) or not os.path.exists(metrics):
+            skipped.append(name)
+            continue
+        m = read_metrics(metrics)
+        if m is None:
+            skipped.append(name)
+            continue
+        runs.append({"dir": d, "summary": read_summary(summary), "metrics": m})
+    if not runs:
+        fail("%s: no completed run with summary.json and a non-empty metrics.csv" % runs_dir)
+    if skipped:
+        print("plot_curves: skipped %d incomplete run(s) (no summary.json or empty metrics.csv)" % len(skipped))
+    return runs
+
+
+def seed_band(curves, points, band):
+    """Mean and band of several (step, value) curves on a common grid; NaNs (no loss yet) are ignored."""
+    curves = [(s, v) for s, v in curves if np.isfinite(v).any()]
+    if not curves:
+        return None
+    lo = max(s[np.isfinite(v)][0] for s, v in curves)
+    hi = min(s[np.isfinite(v)][-1] for s, v in curves)
+    if hi <= lo:  # the seeds share no step range: fall back to the union
+        lo = min(s[np.isfinite(v)][0] for s, v in curves)
+        hi = max(s[np.isfinite(v)][-1] for s, v in curves)
+    grid = np.linspace(lo, hi, points)
+    ys = []
+    for s, v in curves:
+        ok = np.isfinite(v)
+        y = np.interp(grid, s[ok], v[ok], left=np.nan, right=np.nan)
+        ys.append(y)
+    ys = np.vstack(ys)
+    # Grid points outside a seed's range are NaN; nanmean over an all-NaN column warns, harmlessly.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=RuntimeWarning)
+        mean = np.nanmean(ys, axis=0)
+        if band == "std" and len(curves) > 1:
+            sd = np.nanstd(ys, axis=0, ddof=1)
+            low, high = mean - sd, mean + sd
+        elif band == "minmax" and len(curves) > 1:
+            low, high = np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
+        else:
+            low = high = None
+    return grid, mean, low, high, len(curves)
+
+
+def plot_curves(runs, out_dir, band, points):
+    groups = defaultdict(lambda: defaultdict(list))  # (env, variant, clip) -> model -> runs
+    for r in runs:
+        s = r["summary"]
+        if s["model"] == "random" or s["model"].startswith("constant:"):
+            continue  # fixed policies have no learning curve worth a line; they are in the summary chart
+        groups[(s["env"], s["variant"], float(s["clip"]))][s["model"]].append(r)
+    written = []
+    for (env, variant, clip), by_model in sorted(groups.items()):
+        fig, (ax_r, ax_l) = plt.subplots(1, 2, figsize=(12, 4.5))
+        for model in sorted(by_model, key=model_key):
+            rs = by_model[model]
+            color = MODEL_COLORS.get(model)
+            label = "%s (n=%d)" % (display_model(model), len(rs))
+            for ax, col in [(ax_r, "smoothed_return"), (ax_l, "smoothed_td_loss")]:
+                res = seed_band([(r["metrics"]["step"], r["metrics"][col]) for r in rs], points, band)
+                if res is None:
+                    continue
+                grid, mean, low, high, _ = res
+                line, = ax.plot(grid, mean, label=label, color=color, lw=1.6)
+                if low is not None:
+                    ax.fill_between(grid, low, high, color=line.get_color(), alpha=0.2, lw=0)
+        band_text = {"std": "band: ±1 sample std over seeds", "minmax": "band: min-max over seeds", "none": ""}[band]
+        ax_r.set_title("Smoothed episode return")
+        ax_r.set_xlabel("environment step")
+        ax_r.set_ylabel("return (EMA 0.9)")
+        ax_l.set_title("Smoothed TD loss")
+        ax_l.set_xlabel("environment step")
+        ax_l.set_ylabel("TD loss (EMA)")
+        finite = [ln.get_ydata() for ln in ax_l.get_lines()]
+        if finite and all(np.nanmin(y) > 0 for y in finite if np.isfinite(y).any()):
+            ax_l.set_yscale("log")
+        for ax in (ax_r, ax_l):
+            ax.grid(alpha=0.3)
+        if ax_r.get_lines():
+            ax_r.legend(fontsize=8, loc="best")
+        fig.suptitle("%s, %s, clip %s   (%s)" % (env, VARIANT_NAMES.get(variant, variant), clip_text(clip), band_text),
+                     fontsize=11)
+        fig.tight_layout()
+        path = os.path.join(out_dir, "curves__%s__%s__clip%s.png" % (env.replace("/", "_"), variant, clip_text(clip)))
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def plot_summary(runs, out_dir, metric):
+    by_env = defaultdict(lambda: defaultdict(list))
+    for r in runs:
+        s = r["summary"]
+        value = s.get("metrics", {}).get(metric)
+        if value is None:
+            continue
+        by_env[s["env"]][(s["model"], s["variant"], float(s["clip"]))].append(float(value))
+    if not by_env:
+        print("plot_curves: no run has metric '%s'; summary chart skipped" % metric)
+        return []
+    envs = sorted(by_env)
+    fig, axes = plt.subplots(len(envs), 1, figsize=(max(6, 0.9 * max(len(by_env[e]) for e in envs) + 2), 4.2 * len(envs)),
+                             squeeze=False)
+    for ax, env in zip(axes[:, 0], envs):
+        cells = sorted(by_env[env], key=lambda c: (c[1] != "full", c[1], model_key(c[0]), -c[2]))
+        several_variants = len({c[1] for c in cells}) > 1
+        for i, cell in enumerate(cells):
+            vals = np.asarray(by_env[env][cell])
+            mean = vals.mean()
+            sd = vals.std(ddof=1) if len(vals) > 1 else 0.0
+            color = MODEL_COLORS.get(cell[0], "tab:purple")
+            ax.bar(i, mean, yerr=sd if len(vals) > 1 else None, color=color, alpha=0.75, capsize=3)
+            ax.scatter(np.full(len(vals), i) + np.linspace(-0.15, 0.15, len(vals)), vals, s=10, color="black", zorder=3)
+        labels = []
+        for m, v, c in cells:
+            fixed = m == "random" or m.startswith("constant:")
+            text = display_model(m) + ("" if fixed else "\nclip " + clip_text(c))
+            if several_variants:
+                text += "\n" + VARIANT_NAMES.get(v, v)
+            labels.append(text)
+        ax.set_xticks(range(len(cells)))
+        ax.set_xticklabels(labels, fontsize=7, rotation=30, ha="right")
+        ax.set_title("%s: %s (mean ± sample std over seeds; dots = seeds)" % (env, metric), fontsize=10)
+        ax.grid(axis="y", alpha=0.3)
+        ax.axhline(0, color="black", lw=0.6)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "summary__%s.png" % metric)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return [path]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("sweep_dir", help="sweep directory holding runs/*/metrics.csv and summary.json")
+    ap.add_argument("--band", choices=["std", "minmax", "none"], default="std", help="band over seeds (default std)")
+    ap.add_argument("--metric", default="mean_smoothed_return", help="summary.json metric of the bar chart")
+    ap.add_argument("--out", help="output folder (default SWEEP_DIR/plots)")
+    ap.add_argument("--points", type=int, default=300, help="points of the common step grid (default 300)")
+    a = ap.parse_args()
+    if a.points < 2:
+        fail("--points: expected >= 2, got %d" % a.points)
+    runs = load_runs(a.sweep_dir)
+    out_dir = a.out or os.path.join(a.sweep_dir, "plots")
+    os.makedirs(out_dir, exist_ok=True)
+    written = plot_curves(runs, out_dir, a.band, a.points) + plot_summary(runs, out_dir, a.metric)
+    for p in written:
+        print("wrote " + p)
+
+
+if __name__ == "__main__":
+    main()

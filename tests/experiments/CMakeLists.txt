@@ -1,0 +1,7 @@
+mdqn_add_test_binary(mdqn_experiments_tests mdqn::experiments SOURCES
+  descriptive_test.cpp
+  t_test_test.cpp
+  bootstrap_test.cpp
+  json_value_test.cpp
+  result_table_test.cpp
+)
