@@ -1,6 +1,9 @@
 # mdqn_experiments: the CLI, sweep runner, statistics, tables, benchmarks; and the `mdqn` binary.
 add_library(mdqn_experiments
   cli/run_cli.cpp
+  cli/cmd_rollout.cpp
+  rollout/policies.cpp
+  rollout/rollout.cpp
   cli/cmd_version.cpp
   cli/cmd_config.cpp
   cli/cmd_bench.cpp

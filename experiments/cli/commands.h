@@ -13,6 +13,7 @@ inline constexpr int kExitBadInput = 2;
 void add_version_command(CLI::App& app, int& exit_code);
 void add_config_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
+void add_rollout_command(CLI::App& app, int& exit_code);
 void add_table_command(CLI::App& app, int& exit_code);
 
 /// Parses argv and runs the chosen subcommand; returns the process exit code.
