@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -26,7 +27,10 @@ struct Row {
 };
 
 std::vector<std::vector<std::string>> read_csv(const std::string& name) {
-  const std::string path = std::string(MDQN_SOURCE_DIR) + "/tests/envs/data/" + name;
+  // scripts/parity/lunar_parity.py points this at freshly recorded live-upstream data.
+  const char* live = std::getenv("MDQN_LUNAR_UPSTREAM_DIR");
+  const std::string dir = live && *live ? std::string(live) : std::string(MDQN_SOURCE_DIR) + "/tests/envs/data";
+  const std::string path = dir + "/" + name;
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open " + path + " (regenerate with scripts/parity/lunar_upstream.py)");
   std::vector<std::vector<std::string>> rows;
