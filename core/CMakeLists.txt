@@ -5,8 +5,13 @@ add_library(mdqn_core
   config_yaml_models.cpp
   config_yaml_replay.cpp
   experiment_config.cpp
+  checkpoint.cpp
+  learner.cpp
   logging.cpp
   progress.cpp
+  run_files.cpp
+  sequence_window.cpp
+  trainer.cpp
 )
 add_library(mdqn::core ALIAS mdqn_core)
 target_include_directories(mdqn_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -36,7 +36,7 @@ struct AgentConfig {
 /// Run-level settings.
 struct RunConfig {
   std::string name = "run";        ///< run directory name under out_dir
-  std::string out_dir = "runs";
+  std::string out_dir = "results";
   int64_t total_steps = 20000;     ///< env steps, >= 1
   int64_t seed = 0;
   std::string device = "cpu";      ///< "cpu" or "cuda"
@@ -45,7 +45,11 @@ struct RunConfig {
   int64_t eval_episodes = 5;
   int64_t checkpoint_every = 5000; ///< env steps between checkpoints; 0 = none
   double smoothing = 0.9;          ///< EMA factor of smoothed curves (paper figures)
-  int64_t summary_from_step = 0;   ///< summary metrics average episodes ending after this step
+  int64_t summary_from_step = 0;   ///< summary metrics average episodes ending in (from, to]
+  int64_t summary_to_step = 0;     ///< 0 = total_steps
+  /// "" trains the network; "random" or "constant:K" acts with that fixed policy and never updates
+  /// (baseline rows of the result tables).
+  std::string baseline_policy;
   /// Ablation label recorded in summary.json: full, no_per, no_encoder, last_state.
   std::string variant = "full";
 };

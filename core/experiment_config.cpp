@@ -43,6 +43,12 @@ void decode(ConfigReader& r, RunConfig& c) {
   r.read("checkpoint_every", c.checkpoint_every, at_least(0));
   r.read("smoothing", c.smoothing, in_range(0.0, 0.999999));
   r.read("summary_from_step", c.summary_from_step, at_least(0));
+  r.read("summary_to_step", c.summary_to_step, at_least(0));
+  r.read("baseline_policy", c.baseline_policy, [](const std::string& v) -> std::string {
+    if (v.empty() || v == "random") return "";
+    if (v.rfind("constant:", 0) == 0 && v.size() > 9 && v.find_first_not_of("0123456789", 9) == std::string::npos) return "";
+    return "'' (train), 'random' or 'constant:K'";
+  });
   r.read_choice("variant", c.variant, {"full", "no_per", "no_encoder", "last_state"});
 }
 
@@ -84,6 +90,15 @@ ExperimentConfig decode_experiment(const std::vector<ConfigLayer>& layers) {
     ConfigReader r = root.child("replay");
     decode(r, cfg.replay);
     r.finish();
+  }
+  {
+    const int64_t to = cfg.run.summary_to_step ? cfg.run.summary_to_step : cfg.run.total_steps;
+    if (cfg.run.summary_from_step >= to || to > cfg.run.total_steps) {
+      ConfigReader r = root.child("run");
+      r.add_issue(cfg.run.summary_to_step ? "summary_to_step" : "summary_from_step",
+                  "expected 0 <= summary_from_step < summary_to_step <= total_steps (" + std::to_string(cfg.run.total_steps) +
+                      "), got window (" + std::to_string(cfg.run.summary_from_step) + ", " + std::to_string(to) + "]");
+    }
   }
   {
     ConfigReader r = root.child("agent");
@@ -131,6 +146,8 @@ std::string to_yaml(const ExperimentConfig& c) {
   out << YAML::Key << "checkpoint_every" << YAML::Value << c.run.checkpoint_every;
   out << YAML::Key << "smoothing" << YAML::Value << c.run.smoothing;
   out << YAML::Key << "summary_from_step" << YAML::Value << c.run.summary_from_step;
+  out << YAML::Key << "summary_to_step" << YAML::Value << c.run.summary_to_step;
+  out << YAML::Key << "baseline_policy" << YAML::Value << c.run.baseline_policy;
   out << YAML::Key << "variant" << YAML::Value << c.run.variant;
   out << YAML::EndMap;
   out << YAML::Key << "env" << YAML::Value << YAML::BeginMap;

@@ -60,7 +60,7 @@ models::QNetwork make_network(const ExperimentConfig& cfg, const std::vector<int
 RunSummary make_summary(const ExperimentConfig& cfg, const TrainerState& s) {
   RunSummary r;
   r.env = cfg.env.id;
-  r.model = cfg.model.encoder;
+  r.model = cfg.run.baseline_policy.empty() ? cfg.model.encoder : cfg.run.baseline_policy;
   r.variant = cfg.run.variant;
   r.clip = cfg.agent.grad_clip;
   r.seed = cfg.run.seed;
@@ -77,26 +77,41 @@ RunSummary make_summary(const ExperimentConfig& cfg, const TrainerState& s) {
 
 }  // namespace
 
-double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t episodes, uint64_t seed,
-                const torch::Device& device) {
+double evaluate_policy(const ExperimentConfig& cfg, const std::function<int64_t(const std::vector<float>&)>& policy,
+                       int64_t episodes, uint64_t seed) {
   if (episodes <= 0) return std::numeric_limits<double>::quiet_NaN();
   auto env = envs::make(cfg.env.id, cfg.env.options);
-  const auto shape = env->observation_shape();
-  SequenceWindow window(numel_of(shape), cfg.agent.sequence_length, cfg.replay.padding == "zero");
-  const bool was_training = net->is_training();
-  net->eval();
+  SequenceWindow window(numel_of(env->observation_shape()), cfg.agent.sequence_length, cfg.replay.padding == "zero");
   double total = 0;
   for (int64_t k = 0; k < episodes; ++k) {
     window.reset(env->reset(episode_seed(seed, kEvalStream, static_cast<uint64_t>(k))));
     for (;;) {
-      const envs::StepResult r = env->step(greedy_action(net, window, shape, device));
+      const envs::StepResult r = env->step(policy(window.data()));
       total += r.reward;
       if (r.terminated || r.truncated) break;
       window.push(r.observation);
     }
   }
-  if (was_training) net->train();
   return total / static_cast<double>(episodes);
+}
+
+double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t episodes, uint64_t seed,
+                const torch::Device& device) {
+  const auto shape = envs::make(cfg.env.id, cfg.env.options)->observation_shape();
+  const bool was_training = net->is_training();
+  net->eval();
+  const double mean = evaluate_policy(
+      cfg,
+      [&](const std::vector<float>& seq) {
+        torch::NoGradGuard no_grad;
+        std::vector<int64_t> s{1, cfg.agent.sequence_length};
+        s.insert(s.end(), shape.begin(), shape.end());
+        auto t = torch::from_blob(const_cast<float*>(seq.data()), s, torch::kFloat32).to(device);
+        return net->forward(t).argmax(1).item<int64_t>();
+      },
+      episodes, seed);
+  if (was_training) net->train();
+  return mean;
 }
 
 RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const TrainOptions& options) {
@@ -110,6 +125,9 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
     return r;
   }
   log::open_file((dir / "train.log").string());
+  struct CloseLog {
+    ~CloseLog() { log::close_file(); }
+  } close_log;  // also on exceptions (NaN guard, kill simulation in tests)
   write_file_atomic((dir / "config.yaml").string(), to_yaml(cfg));
   torch::set_num_threads(static_cast<int>(cfg.run.threads));
   torch::manual_seed(static_cast<uint64_t>(cfg.run.seed));
@@ -154,6 +172,14 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
   int64_t ep_len = 0;
   int64_t next_checkpoint = cfg.run.checkpoint_every > 0 ? (st.step / cfg.run.checkpoint_every + 1) * cfg.run.checkpoint_every : -1;
   int64_t next_eval = cfg.run.eval_every > 0 ? (st.step / cfg.run.eval_every + 1) * cfg.run.eval_every : -1;
+  const int64_t summary_to = cfg.run.summary_to_step ? cfg.run.summary_to_step : cfg.run.total_steps;
+  const bool baseline = !cfg.run.baseline_policy.empty();
+  const bool baseline_random = cfg.run.baseline_policy == "random";
+  const int64_t baseline_constant =
+      cfg.run.baseline_policy.rfind("constant:", 0) == 0 ? std::stoll(cfg.run.baseline_policy.substr(9)) : -1;
+  if (baseline_constant >= num_actions)
+    throw std::invalid_argument("run.baseline_policy: " + cfg.run.baseline_policy + " is not an action of " + cfg.env.id +
+                                " (expected constant:0.." + std::to_string(num_actions - 1) + ")");
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::uniform_int_distribution<int64_t> random_action(0, num_actions - 1);
   Progress progress("train " + cfg.run.name, cfg.run.total_steps);
@@ -165,7 +191,9 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
     // ACTOR: uniform actions before learning_starts, then epsilon-greedy on the sequence window.
     const double eps = epsilon.at(st.step);
     int64_t action;
-    if (st.step < a.learning_starts || unit(st.rng) < eps) action = random_action(st.rng);
+    if (baseline_random) action = random_action(st.rng);
+    else if (baseline_constant >= 0) action = baseline_constant;
+    else if (st.step < a.learning_starts || unit(st.rng) < eps) action = random_action(st.rng);
     else action = greedy_action(online, window, obs_shape, device);
     const envs::StepResult r = env->step(action);
     buffer.add(action, r.reward, r.observation, r.terminated, r.truncated);
@@ -174,10 +202,14 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
     ++st.step;
 
     // LEARNER: FSSR updates every train_freq steps once learning has started.
-    if (st.step > a.learning_starts && st.step % a.train_freq == 0 && buffer.size() >= a.batch_size) {
+    if (!baseline && st.step > a.learning_starts && st.step % a.train_freq == 0 && buffer.size() >= a.batch_size) {
       for (int64_t g = 0; g < a.gradient_steps; ++g) {
         replay::Batch batch = buffer.sample(a.batch_size, beta.at(st.step), device);
         UpdateStats u = learner.update(batch);
+        if (!std::isfinite(u.loss))
+          throw std::runtime_error("non-finite TD loss (" + std::to_string(u.loss) + ") at step " + std::to_string(st.step) +
+                                   ", update " + std::to_string(st.updates) + "; the last good checkpoint (if any) is kept in " +
+                                   run_dir + "/checkpoint; try a smaller agent.lr or a grad_clip > 0");
         buffer.update_priorities(batch.indices, u.abs_td);
         st.td_sum += u.loss;
         ++st.td_count;
@@ -205,7 +237,7 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
       row.epsilon = eps;
       row.beta = beta.at(st.step);
       row.sps = static_cast<double>(st.step - step0) / std::max(elapsed(), 1e-9);
-      if (st.step > cfg.run.summary_from_step) {
+      if (st.step > cfg.run.summary_from_step && st.step <= summary_to) {
         st.summary_return_sum += st.smoothed_return;
         ++st.summary_episodes;
         if (st.have_smoothed_td) {
@@ -243,7 +275,14 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
     }
   }
   metrics.flush();
-  st.last_eval_return = evaluate(cfg, online, cfg.run.eval_episodes, static_cast<uint64_t>(cfg.run.seed), device);
+  if (baseline) {
+    std::mt19937_64 eval_rng(static_cast<uint64_t>(cfg.run.seed) + 17);
+    st.last_eval_return = evaluate_policy(
+        cfg, [&](const std::vector<float>&) { return baseline_random ? random_action(eval_rng) : baseline_constant; },
+        cfg.run.eval_episodes, static_cast<uint64_t>(cfg.run.seed));
+  } else {
+    st.last_eval_return = evaluate(cfg, online, cfg.run.eval_episodes, static_cast<uint64_t>(cfg.run.seed), device);
+  }
   st.wall_seconds += elapsed();
   if (options.show_progress) progress.finish("final eval return " + std::to_string(st.last_eval_return));
   const RunSummary summary = make_summary(cfg, st);
@@ -253,7 +292,6 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
   fs::remove_all(dir / "checkpoint.old");
   log::info("trainer", "finished " + run_dir + ": mean smoothed return " +
                            std::to_string(summary.metrics.at("mean_smoothed_return")));
-  log::close_file();
   return summary;
 }
 

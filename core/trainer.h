@@ -27,6 +27,10 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
 double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t episodes, uint64_t seed,
                 const torch::Device& device);
 
+/// Same with any policy of the sequence window (T * obs floats, oldest first) -> action.
+double evaluate_policy(const ExperimentConfig& cfg, const std::function<int64_t(const std::vector<float>&)>& policy,
+                       int64_t episodes, uint64_t seed);
+
 /// Seed of episode `k` of a run with base seed `seed` (splitmix64 mixing; `stream` separates train/eval).
 uint64_t episode_seed(uint64_t seed, uint64_t stream, uint64_t k);
 

@@ -7,11 +7,17 @@ add_library(mdqn_experiments
   cli/cmd_version.cpp
   cli/cmd_config.cpp
   cli/cmd_bench.cpp
+  cli/cmd_train.cpp
+  cli/cmd_sweep.cpp
+  sweep/sweep_spec.cpp
+  sweep/sweep_runner.cpp
   bench/bench_report.cpp
   bench/benchmarks.cpp
   bench/bench_blas.cpp
   bench/bench_scan.cpp
   bench/bench_env.cpp
+  bench/bench_scan_cuda.cpp
+  bench/bench_replay.cpp
   cli/cmd_table.cpp
   stats/descriptive.cpp
   stats/t_test.cpp

@@ -14,6 +14,8 @@ void add_version_command(CLI::App& app, int& exit_code);
 void add_config_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
 void add_rollout_command(CLI::App& app, int& exit_code);
+void add_train_command(CLI::App& app, int& exit_code);
+void add_sweep_command(CLI::App& app, int& exit_code);
 void add_table_command(CLI::App& app, int& exit_code);
 
 /// Parses argv and runs the chosen subcommand; returns the process exit code.

@@ -18,6 +18,8 @@ int run_cli(int argc, char** argv) {
   add_config_command(app, exit_code);
   add_bench_command(app, exit_code);
   add_rollout_command(app, exit_code);
+  add_train_command(app, exit_code);
+  add_sweep_command(app, exit_code);
   add_table_command(app, exit_code);
   app.parse_complete_callback([&] { core::log::set_level(core::log::parse_level(level)); });
   try {

@@ -6,6 +6,7 @@
 
 #include "core/config_reader.h"
 #include "core/experiment_config.h"
+#include "envs/registry.h"
 
 namespace mdqn::experiments {
 
@@ -36,10 +37,14 @@ SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& ex
   r.read("clips", s.clips);
   r.read("seeds", s.seeds);
   r.read("set", s.overrides);
+  r.read("baselines", s.baselines);
+  for (const auto& b : s.baselines)
+    if (b != "random" && b != "constant") r.add_issue("baselines", "expected baselines from {random, constant}, got '" + b + "'");
   {
     core::ConfigReader ref = r.child("reference");
     ref.read("model", s.reference_model);
     ref.read("clip", s.reference_clip, core::non_negative());
+    ref.read_choice("variant", s.reference_variant, {"full", "no_per", "no_encoder", "last_state"});
     ref.finish();
   }
   for (const auto& m : s.models)
@@ -105,6 +110,36 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
           run.config.run.out_dir = (fs::path(sweep_dir(spec)) / "runs").string();
           runs.push_back(std::move(run));
         }
+  // Baseline rows: the same env, seeds and step window, a fixed policy and no learning.
+  std::vector<std::string> policies;
+  for (const auto& b : spec.baselines) {
+    if (b == "random") policies.push_back("random");
+    if (b == "constant" && !runs.empty()) {
+      const int64_t n = envs::make(runs.front().config.env.id, runs.front().config.env.options)->num_actions();
+      for (int64_t k = 0; k < n; ++k) policies.push_back("constant:" + std::to_string(k));
+    }
+  }
+  for (const auto& policy : policies)
+    for (int64_t seed : spec.seeds) {
+      PlannedRun run;
+      run.overrides = spec.overrides;
+      run.overrides.push_back("run.baseline_policy=" + policy);
+      run.overrides.push_back("run.seed=" + std::to_string(seed));
+      run.overrides.push_back("run.checkpoint_every=0");
+      std::vector<core::ConfigLayer> layers = base;
+      for (const auto& o : run.overrides) layers.push_back(core::parse_override(o));
+      run.config = core::decode_experiment(layers);
+      std::string label = policy;
+      for (char& ch : label)
+        if (ch == ':') ch = '-';
+      run.name = run.config.env.id + "__" + label + "__full__clip0__seed" + std::to_string(seed);
+      for (char& ch : run.name)
+        if (ch == '/') ch = '_';
+      run.dir = (fs::path(sweep_dir(spec)) / "runs" / run.name).string();
+      run.config.run.name = run.name;
+      run.config.run.out_dir = (fs::path(sweep_dir(spec)) / "runs").string();
+      runs.push_back(std::move(run));
+    }
   if (!issues.empty()) throw core::ConfigError(issues);
   return runs;
 }
@@ -120,8 +155,10 @@ std::string sweep_yaml(const SweepSpec& s) {
   out << YAML::Key << "clips" << YAML::Value << YAML::Flow << s.clips;
   out << YAML::Key << "seeds" << YAML::Value << YAML::Flow << s.seeds;
   out << YAML::Key << "set" << YAML::Value << YAML::Flow << s.overrides;
+  out << YAML::Key << "baselines" << YAML::Value << YAML::Flow << s.baselines;
   out << YAML::Key << "reference" << YAML::Value << YAML::BeginMap << YAML::Key << "model" << YAML::Value
-      << s.reference_model << YAML::Key << "clip" << YAML::Value << s.reference_clip << YAML::EndMap;
+      << s.reference_model << YAML::Key << "clip" << YAML::Value << s.reference_clip << YAML::Key << "variant"
+      << YAML::Value << s.reference_variant << YAML::EndMap;
   out << YAML::EndMap << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

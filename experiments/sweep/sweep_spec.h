@@ -13,14 +13,18 @@ struct SweepSpec {
   std::string file;                   ///< the sweep YAML itself
   std::string name;                   ///< output folder name under out_dir
   std::string base;                   ///< base experiment YAML (relative to the sweep file)
-  std::string out_dir = "runs";
+  std::string out_dir = "results";
   std::vector<std::string> models = {"mamba", "lstm", "transformer", "dqn"};
   std::vector<std::string> variants = {"full"};
   std::vector<double> clips = {0.1, 0.5, 1.0};
   std::vector<int64_t> seeds = {0, 1, 2, 3, 4};
   std::vector<std::string> overrides; ///< applied to every run, before the grid's own
+  /// Fixed-policy rows beside the learned ones: "random" (one run per seed) and "constant" (one run
+  /// per action and seed; a reader must see what a trivial policy scores).
+  std::vector<std::string> baselines;
   std::string reference_model = "mamba";
   double reference_clip = 0.5;
+  std::string reference_variant = "full";
 };
 
 /// One expanded run.

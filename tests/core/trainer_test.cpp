@@ -1,0 +1,141 @@
+#include "core/trainer.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/experiment_config.h"
+#include "tests/support/temp_dir.h"
+
+namespace fs = std::filesystem;
+using mdqn::core::ExperimentConfig;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A tiny highway-fast-v0 run through the same code path as `mdqn train` and the sweep.
+ExperimentConfig tiny(const std::string& encoder, int64_t steps) {
+  ExperimentConfig c;
+  c.run.total_steps = steps;
+  c.run.eval_episodes = 1;
+  c.run.checkpoint_every = 0;
+  c.model.encoder = encoder;
+  c.model.d_model = 32;
+  c.model.embedding.hidden = {32};
+  c.model.mamba.d_state = 8;
+  c.model.transformer.n_heads = 4;
+  c.model.transformer.n_layers = 1;
+  c.agent.sequence_length = 4;
+  c.agent.batch_size = 16;
+  c.agent.learning_starts = 50;
+  c.agent.eps_decay_steps = 100;
+  c.replay.capacity = 1000;
+  return c;
+}
+
+mdqn::core::TrainOptions quiet() {
+  mdqn::core::TrainOptions o;
+  o.show_progress = false;
+  return o;
+}
+
+// Drops the wall-clock fields (sps column, wall_seconds) that legitimately differ between runs.
+std::string without_timing_csv(const std::string& csv) {
+  std::stringstream in(csv), out;
+  for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
+  return out.str();
+}
+std::string without_wall(const std::string& json) { return json.substr(0, json.find("\"wall_seconds\"")); }
+
+struct Killed {};
+}  // namespace
+
+TEST_CASE("Trainer: each encoder trains end to end and writes a complete run directory", "[core][trainer][slow]") {
+  for (const std::string enc : {"dqn", "lstm", "transformer", "mamba"}) {
+    DYNAMIC_SECTION(enc) {
+      mdqn::testing::TempDir dir;
+      const auto run = (dir.path() / enc).string();
+      const auto s = mdqn::core::train(tiny(enc, 200), run, quiet());
+      CHECK(s.steps == 200);
+      CHECK(s.metrics.at("updates") == 150);  // one update per step after learning_starts
+      CHECK(std::isfinite(s.metrics.at("mean_smoothed_return")));
+      CHECK(std::isfinite(s.metrics.at("mean_smoothed_td_loss")));
+      CHECK(fs::exists(fs::path(run) / "summary.json"));
+      CHECK(fs::exists(fs::path(run) / "config.yaml"));
+      CHECK(fs::exists(fs::path(run) / "model.pt"));
+      CHECK_FALSE(fs::exists(fs::path(run) / "checkpoint"));
+      const std::string csv = slurp(fs::path(run) / "metrics.csv");
+      CHECK(csv.rfind(mdqn::core::MetricsCsv::header(), 0) == 0);
+      CHECK(std::count(csv.begin(), csv.end(), '\n') >= 2);
+    }
+  }
+}
+
+TEST_CASE("Trainer: the same seed gives identical metrics on CPU", "[core][trainer][slow]") {
+  mdqn::testing::TempDir dir;
+  mdqn::core::train(tiny("mamba", 150), (dir.path() / "a").string(), quiet());
+  mdqn::core::train(tiny("mamba", 150), (dir.path() / "b").string(), quiet());
+  CHECK(without_timing_csv(slurp(dir.path() / "a" / "metrics.csv")) ==
+        without_timing_csv(slurp(dir.path() / "b" / "metrics.csv")));
+  CHECK(without_wall(slurp(dir.path() / "a" / "summary.json")) == without_wall(slurp(dir.path() / "b" / "summary.json")));
+}
+
+TEST_CASE("Trainer: a killed run resumes from its checkpoint to the uninterrupted result", "[core][trainer][slow]") {
+  mdqn::testing::TempDir dir;
+  ExperimentConfig c = tiny("lstm", 300);
+  c.run.checkpoint_every = 60;
+  mdqn::core::train(c, (dir.path() / "straight").string(), quiet());
+
+  const auto run = (dir.path() / "killed").string();
+  auto opts = quiet();
+  opts.on_episode = [](const mdqn::core::EpisodeRow& row) {
+    if (row.step > 170) throw Killed{};
+  };
+  CHECK_THROWS_AS(mdqn::core::train(c, run, opts), Killed);
+  CHECK(fs::exists(fs::path(run) / "checkpoint" / "state.txt"));
+  CHECK_FALSE(fs::exists(fs::path(run) / "summary.json"));
+  mdqn::core::train(c, run, quiet());
+  CHECK(without_timing_csv(slurp(fs::path(run) / "metrics.csv")) ==
+        without_timing_csv(slurp(dir.path() / "straight" / "metrics.csv")));
+  CHECK(without_wall(slurp(fs::path(run) / "summary.json")) ==
+        without_wall(slurp(dir.path() / "straight" / "summary.json")));
+}
+
+TEST_CASE("Trainer: a complete run is not repeated", "[core][trainer][slow]") {
+  mdqn::testing::TempDir dir;
+  const auto run = (dir.path() / "r").string();
+  mdqn::core::train(tiny("dqn", 100), run, quiet());
+  const std::string before = slurp(fs::path(run) / "summary.json");
+  mdqn::core::train(tiny("dqn", 100), run, quiet());
+  CHECK(slurp(fs::path(run) / "summary.json") == before);
+}
+
+TEST_CASE("Trainer: a non-finite loss stops the run with a clear message", "[core][trainer][slow]") {
+  mdqn::testing::TempDir dir;
+  ExperimentConfig c = tiny("dqn", 120);
+  c.agent.lr = 1e30;  // diverges within a few updates
+  c.agent.grad_clip = 0;
+  c.agent.optimizer = "adam";
+  c.agent.adam_eps = 1e-30;
+  const auto run = (dir.path() / "nan").string();
+  CHECK_THROWS_WITH(mdqn::core::train(c, run, quiet()), Catch::Contains("non-finite TD loss"));
+  CHECK_FALSE(fs::exists(fs::path(run) / "summary.json"));
+}
+
+TEST_CASE("Trainer: baseline policies act without learning", "[core][trainer]") {
+  mdqn::testing::TempDir dir;
+  ExperimentConfig c = tiny("mamba", 90);
+  c.run.baseline_policy = "constant:4";
+  const auto s = mdqn::core::train(c, (dir.path() / "b").string(), quiet());
+  CHECK(s.model == "constant:4");
+  CHECK(s.metrics.at("updates") == 0);
+  c.run.baseline_policy = "constant:9";
+  CHECK_THROWS_WITH(mdqn::core::train(c, (dir.path() / "c").string(), quiet()), Catch::Contains("not an action"));
+}
