@@ -17,6 +17,7 @@ add_library(mdqn_experiments
   bench/bench_scan.cpp
   bench/bench_env.cpp
   bench/bench_scan_cuda.cpp
+  bench/bench_scan_cuda.cpp
   bench/bench_replay.cpp
   cli/cmd_table.cpp
   stats/descriptive.cpp

@@ -8,6 +8,20 @@ bash scripts/setup-deps.sh
 bash scripts/build.sh
 build="${MDQN_BUILD_DIR:-$root/build}"
 
+# The CUDA kernels are built only against a CUDA LibTorch; compile them with nvcc here anyway so
+# that CI (which has no GPU) catches breakage. They include only the params header, CUDA and cub.
+echo "== CUDA kernels (nvcc, compile only) =="
+nvcc_bin="$(command -v nvcc || true)"
+[[ -z "$nvcc_bin" && -x /usr/local/cuda/bin/nvcc ]] && nvcc_bin=/usr/local/cuda/bin/nvcc
+if [[ -n "$nvcc_bin" ]]; then
+  for cu in models/ops/selective_scan/*.cu; do
+    "$nvcc_bin" -std=c++17 -arch=sm_90 -I"$root" -c "$cu" -o /dev/null
+  done
+  echo "nvcc: the CUDA kernels compile"
+else
+  echo "nvcc not found: skipping the CUDA kernels' compile check"
+fi
+
 echo "== unit tests (ctest) =="
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" ${MDQN_CTEST_ARGS:-}
 

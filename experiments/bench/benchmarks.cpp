@@ -8,6 +8,8 @@ const std::vector<Benchmark>& benchmarks() {
       {"blas", "which BLAS is loaded and matmul GFLOP/s", bench_blas},
       {"scan", "fused CPU selective scan vs the composed-op reference; Mamba vs LSTM encoder", bench_scan},
       {"env", "env steps/s with a random policy, and the ratio to the upstream Python env", bench_env},
+      {"scan-cuda", "fused CUDA selective scan vs the composed-op reference on the GPU (skips without one)",
+       bench_scan_cuda},
   };
   return all;
 }

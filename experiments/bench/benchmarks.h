@@ -22,5 +22,7 @@ std::vector<BenchReport> bench_blas(const BenchOptions& o);
 std::vector<BenchReport> bench_scan(const BenchOptions& o);
 /// Env steps/s (C++, random policy) vs the upstream Python env; experiments/bench/bench_env.cpp.
 std::vector<BenchReport> bench_env(const BenchOptions& o);
+/// Fused CUDA selective scan vs the composed-op reference on the GPU; experiments/bench/bench_scan_cuda.cpp.
+std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o);
 
 }  // namespace mdqn::experiments

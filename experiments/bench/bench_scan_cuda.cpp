@@ -1,0 +1,145 @@
+// `mdqn bench scan-cuda`: the fused CUDA selective scan against the composed-op reference on the
+// same GPU, forward and forward+backward, at the RL shape and the spec §6.4 shape, with achieved
+// bandwidth against the spec §6.2 byte counts. Host clock around many calls and a device sync:
+// at RL sizes launch overhead is part of what a training step pays.
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "experiments/bench/benchmarks.h"
+#include "models/ops/selective_scan.h"
+#include "models/ops/selective_scan/selective_scan_ref.h"
+
+namespace mdqn::experiments {
+namespace {
+
+struct ScanShape {
+  int64_t Bsz, D, L, N;
+  std::string label() const {
+    return "(" + std::to_string(Bsz) + "," + std::to_string(D) + "," + std::to_string(L) + "," + std::to_string(N) +
+           ")";
+  }
+};
+
+// Spec §6.2 minimum HBM bytes, float32 (s = 4), G = 1, z present, n_c = ceil(L / 2048).
+double fwd_bytes(const ScanShape& s) {
+  const double nc = std::ceil(s.L / 2048.0);
+  return 4.0 * s.Bsz * s.L * s.D * 5 + 2 * 4.0 * s.Bsz * s.N * s.L + 8.0 * s.Bsz * s.D * s.N * nc + 4.0 * s.D * (s.N + 2);
+}
+double bwd_bytes(const ScanShape& s) {
+  const double nc = std::ceil(s.L / 2048.0);
+  return 4.0 * s.Bsz * s.L * s.D * 5 + 4.0 * s.Bsz * s.L * s.D * 3 + 2 * 4.0 * s.Bsz * s.N * s.L +
+         2 * 2 * 4.0 * s.Bsz * s.N * s.L + 8.0 * s.Bsz * s.D * s.N * (nc - 1);
+}
+
+// Median milliseconds per call: `inner` calls between device syncs, `repeats` such samples.
+BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::function<void()>& fn) {
+  for (int i = 0; i < 3; ++i) fn();
+  torch::cuda::synchronize();
+  std::vector<double> ms;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < inner; ++i) fn();
+    torch::cuda::synchronize();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / inner);
+  }
+  BenchRow row{name, median(ms), *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()),
+               "ms", repeats};
+  return row;
+}
+
+struct Inputs {
+  torch::Tensor u, delta, A, B, C, D, z, bias, g;
+};
+
+Inputs make(const ScanShape& s, bool grad) {
+  const auto o = torch::TensorOptions().device(torch::kCUDA).dtype(torch::kFloat32);
+  Inputs in;
+  in.u = torch::randn({s.Bsz, s.D, s.L}, o);
+  in.delta = 0.5 * torch::rand({s.Bsz, s.D, s.L}, o) - 4.0;
+  in.A = -torch::arange(1, s.N + 1, o).repeat({s.D, 1});
+  in.B = torch::randn({s.Bsz, s.N, s.L}, o);
+  in.C = torch::randn({s.Bsz, s.N, s.L}, o);
+  in.D = torch::ones({s.D}, o);
+  in.z = torch::randn({s.Bsz, s.D, s.L}, o);
+  in.bias = torch::rand({s.D}, o) - 4.0;
+  in.g = torch::randn({s.Bsz, s.D, s.L}, o);
+  if (grad)
+    for (torch::Tensor* t : {&in.u, &in.delta, &in.A, &in.B, &in.C, &in.D, &in.z, &in.bias}) t->requires_grad_(true);
+  return in;
+}
+
+using ScanFn = torch::Tensor (*)(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&, const torch::Tensor&,
+                                 const torch::Tensor&, const c10::optional<torch::Tensor>&,
+                                 const c10::optional<torch::Tensor>&, const c10::optional<torch::Tensor>&, bool);
+
+torch::Tensor call(ScanFn f, const Inputs& in) { return f(in.u, in.delta, in.A, in.B, in.C, in.D, in.z, in.bias, true); }
+
+void zero_grads(Inputs& in) {
+  for (torch::Tensor* t : {&in.u, &in.delta, &in.A, &in.B, &in.C, &in.D, &in.z, &in.bias})
+    if (t->grad().defined()) t->mutable_grad() = torch::Tensor();
+}
+
+}  // namespace
+
+std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
+  BenchReport r;
+  r.title = "selective scan on CUDA: fused kernels vs composed-op reference (float32, z, D, bias, softplus)";
+  if (!torch::cuda::is_available()) {
+    r.notes.push_back("no CUDA device: nothing measured");
+    return {r};
+  }
+  const int reps = o.quick ? 3 : std::max(3, o.repeats);
+  {  // the measured copy ceiling: bytes read + written by a 1 GiB device-to-device copy
+    torch::Tensor a = torch::empty({1 << 28}, torch::TensorOptions().device(torch::kCUDA));
+    torch::Tensor b = torch::empty_like(a);
+    const BenchRow c = time_cuda("copy", reps, 5, [&] { b.copy_(a); });
+    r.notes.push_back("device copy bandwidth: " + std::to_string(2.0 * a.numel() * 4 / (c.median * 1e-3) / 1e12) +
+                      " TB/s (H100 SXM peak 3.35, H200 4.8)");
+  }
+  for (const ScanShape& s : {ScanShape{64, 256, 8, 32}, ScanShape{64, 128, 10, 16}, ScanShape{16, 2048, 4096, 16}}) {
+    const bool big = s.L > 1000;
+    const int inner = big ? 1 : 50;
+    const int rreps = big ? std::max(3, reps / 4) : reps;
+    Inputs nog = make(s, false), wg = make(s, true);
+    BenchRow fused_f = time_cuda("fused fwd " + s.label(), reps, inner, [&] {
+      torch::NoGradGuard ng;
+      call(mdqn::ops::selective_scan, nog);
+    });
+    BenchRow fused_fb = time_cuda("fused fwd+bwd " + s.label(), reps, inner, [&] {
+      zero_grads(wg);
+      call(mdqn::ops::selective_scan, wg).backward(wg.g);
+    });
+    BenchRow ref_f = time_cuda("reference fwd " + s.label(), rreps, big ? 1 : 5, [&] {
+      torch::NoGradGuard ng;
+      call(mdqn::ops::selective_scan_ref, nog);
+    });
+    r.rows.push_back(fused_f);
+    r.rows.push_back(fused_fb);
+    r.rows.push_back(ref_f);
+    r.ratios.push_back({"fwd speed-up over reference " + s.label(), ref_f.median / fused_f.median,
+                        big ? "" : ">= 20x", big || ref_f.median / fused_f.median >= 20});
+    if (!big) {
+      // The reference backward differentiates L select() calls, each writing a full-size gradient: at
+      // L = 4096 that is hours of work, so it is timed only at the RL shapes.
+      BenchRow ref_fb = time_cuda("reference fwd+bwd " + s.label(), rreps, 5, [&] {
+        zero_grads(wg);
+        call(mdqn::ops::selective_scan_ref, wg).backward(wg.g);
+      });
+      r.rows.push_back(ref_fb);
+      r.ratios.push_back({"fwd+bwd speed-up over reference " + s.label(), ref_fb.median / fused_fb.median, ">= 20x",
+                          ref_fb.median / fused_fb.median >= 20});
+    }
+    const double bw_f = fwd_bytes(s) / (fused_f.median * 1e-3) / 1e12;
+    const double bwd_ms = fused_fb.median - fused_f.median;
+    r.rows.push_back({"fused fwd bandwidth (spec bytes) " + s.label(), bw_f, bw_f, bw_f, "TB/s", reps});
+    r.rows.push_back({"fused bwd bandwidth (spec bytes, fwd+bwd - fwd) " + s.label(),
+                      bwd_bytes(s) / (bwd_ms * 1e-3) / 1e12, 0, 0, "TB/s", reps});
+    if (big)
+      r.ratios.push_back({"fwd bandwidth / H100 peak 3.35 TB/s " + s.label(), bw_f / 3.35, ">= 0.6", bw_f / 3.35 >= 0.6});
+  }
+  return {r};
+}
+
+}  // namespace mdqn::experiments

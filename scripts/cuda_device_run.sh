@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# On a GPU machine that reaches no package registry (shared/gpu/README.md): unpack the carried
+# Debian packages (.device-debs, with unpack-debs.sh copied beside them), build against that
+# machine's own CUDA LibTorch, run the [cuda] tests, compute-sanitizer on one case, the CUDA scan
+# benchmark and optionally a short GPU-vs-CPU training run. Logs go to $OUT (or ./out-gpu).
+# Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train]   (default: all four)
+set -uo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+out="${OUT:-$root/out-gpu}"
+mkdir -p "$out"
+stages="${*:-tests sanitize bench train}"
+has() { [[ " $stages " == *" $1 "* ]]; }
+# Each stage gets a time box so that the logs of the earlier ones always come back.
+box() { local s=$1; shift; timeout "$s" "$@"; }
+
+eval "$(bash .device-debs/unpack-debs.sh .device-debs)"
+nvidia-smi --query-gpu=name,memory.total,driver_version,clocks.sm --format=csv 2>&1
+python3 -c 'import torch; print("torch", torch.__version__, "cuda", torch.version.cuda)' 2>&1
+build="$root/build-gpu"
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMAKE_PREFIX_PATH" \
+  -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_CUDA_ARCHITECTURES=90 >"$out/configure.log" 2>&1 ||
+  { tail -40 "$out/configure.log"; exit 1; }
+grep -E "CUDA ops|LibTorch " "$out/configure.log"
+
+if has tests || has sanitize; then
+  box 300 ninja -C "$build" -j 16 mdqn_models_tests >"$out/build_tests.log" 2>&1 ||
+    { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
+fi
+if has tests; then
+  box 240 "$build/tests/models/mdqn_models_tests" "[cuda]" --durations yes >"$out/tests_cuda.log" 2>&1
+  echo "[cuda] tests rc=$?"
+  grep -vE "^[0-9.]+ s: " "$out/tests_cuda.log" | tail -40
+fi
+if has sanitize; then
+  box 150 compute-sanitizer --tool memcheck --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
+    "selective_scan cuda: every state-size mapping*" >"$out/memcheck.log" 2>&1
+  echo "memcheck rc=$?"
+  tail -5 "$out/memcheck.log"
+fi
+if has bench || has train; then
+  box 400 ninja -C "$build" -j 16 -k 0 mdqn >"$out/build_mdqn.log" 2>&1 ||
+    { grep -E "error|FAILED" "$out/build_mdqn.log" | head -30; }
+fi
+if has bench && [[ -x "$build/mdqn" ]]; then
+  box 240 "$build/mdqn" bench scan-cuda --repeats 20 >"$out/bench.log" 2>&1
+  echo "bench rc=$?"
+  cat "$out/bench.log"
+fi
+if has train && [[ -x "$build/mdqn" && -n "${MDQN_TRAIN_CONFIG:-}" ]]; then
+  for dev in cuda cpu; do
+    box 150 "$build/mdqn" train "$MDQN_TRAIN_CONFIG" --set run.device=$dev ${MDQN_TRAIN_SETS:-} \
+      >"$out/train_$dev.log" 2>&1
+    echo "train $dev rc=$?"
+    tail -8 "$out/train_$dev.log"
+  done
+fi
