@@ -4,7 +4,10 @@
 Reads <sweep>/runs/*/metrics.csv (one row per finished episode) and each run's summary.json, and
 writes into <sweep>/plots/:
   curves__<env>__<variant>__clip<c>.png   smoothed episode return and smoothed TD loss vs step, one
-                                          line per model (mean over seeds) with a band over seeds
+                                          line per model (mean over seeds) with a band over seeds;
+                                          random / best-constant baselines as horizontal lines
+  ablation__<env>__<model>__clip<c>.png   the same with one line per variant (only when the sweep
+                                          has several variants of that model)
   summary__<metric>.png                   per env: the summary metric per (model, variant, clip),
                                           mean +/- sample std (n-1) over seeds, each seed as a dot
 
@@ -37,6 +40,8 @@ VARIANT_NAMES = {"full": "Full Model", "no_per": "No PER", "no_encoder": "Encode
 # One fixed colour per model across every figure of a sweep.
 MODEL_COLORS = {"mamba": "tab:red", "lstm": "tab:blue", "transformer": "tab:green", "dqn": "tab:orange",
                 "random": "tab:gray"}
+# Same order as the tables (experiments/tables/result_table.cpp).
+VARIANT_ORDER = ["full", "no_per", "last_state", "no_encoder"]
 REQUIRED_COLUMNS = ["step", "episode_return", "smoothed_return", "td_loss", "smoothed_td_loss"]
 
 
@@ -53,6 +58,10 @@ def display_model(m):
 
 def model_key(m):
     return (MODEL_ORDER.index(m) if m in MODEL_ORDER else len(MODEL_ORDER), m)
+
+
+def variant_key(v):
+    return (VARIANT_ORDER.index(v) if v in VARIANT_ORDER else len(VARIANT_ORDER), v)
 
 
 def clip_text(c):
@@ -151,49 +160,89 @@ def seed_band(curves, points, band):
     return grid, mean, low, high, len(curves)
 
 
-def plot_curves(runs, out_dir, band, points):
-    groups = defaultdict(lambda: defaultdict(list))  # (env, variant, clip) -> model -> runs
+def is_fixed_policy(model):
+    return model == "random" or model.startswith("constant:")
+
+
+def baseline_levels(runs, env):
+    """Mean smoothed return of the random policy and of the best constant action on `env`, for reference lines."""
+    by_policy = defaultdict(list)
     for r in runs:
         s = r["summary"]
-        if s["model"] == "random" or s["model"].startswith("constant:"):
-            continue  # fixed policies have no learning curve worth a line; they are in the summary chart
+        v = s.get("metrics", {}).get("mean_smoothed_return")
+        if s["env"] == env and is_fixed_policy(s["model"]) and v is not None:
+            by_policy[s["model"]].append(float(v))
+    levels = []
+    if "random" in by_policy:
+        levels.append(("Random policy", float(np.mean(by_policy["random"])), ":"))
+    constants = {m: float(np.mean(v)) for m, v in by_policy.items() if m.startswith("constant:")}
+    if constants:
+        best = max(constants, key=constants.get)
+        levels.append(("best constant (%s)" % best.split(":", 1)[1], constants[best], "--"))
+    return levels
+
+
+def draw_figure(path, title, lines, band, points, levels):
+    """One PNG: smoothed return (left) and smoothed TD loss (right), one line per (label, color, runs)."""
+    fig, (ax_r, ax_l) = plt.subplots(1, 2, figsize=(12, 4.5))
+    for label, color, rs in lines:
+        for ax, col in [(ax_r, "smoothed_return"), (ax_l, "smoothed_td_loss")]:
+            res = seed_band([(r["metrics"]["step"], r["metrics"][col]) for r in rs], points, band)
+            if res is None:
+                continue
+            grid, mean, low, high, _ = res
+            line, = ax.plot(grid, mean, label=label, color=color, lw=1.6)
+            if low is not None:
+                ax.fill_between(grid, low, high, color=line.get_color(), alpha=0.2, lw=0)
+    for text, y, style in levels:
+        ax_r.axhline(y, color="dimgray", ls=style, lw=1.1, label="%s: %.2f" % (text, y))
+    band_text = {"std": "band: ±1 sample std over seeds", "minmax": "band: min-max over seeds", "none": "no band"}[band]
+    ax_r.set_title("Smoothed episode return")
+    ax_r.set_xlabel("environment step")
+    ax_r.set_ylabel("return (EMA 0.9)")
+    ax_l.set_title("Smoothed TD loss")
+    ax_l.set_xlabel("environment step")
+    ax_l.set_ylabel("TD loss (EMA)")
+    ys = [ln.get_ydata() for ln in ax_l.get_lines()]
+    ys = [y for y in ys if np.isfinite(y).any()]
+    if ys and all(np.nanmin(y) > 0 for y in ys):
+        ax_l.set_yscale("log")  # losses span decades; a linear axis hides the late differences
+    for ax in (ax_r, ax_l):
+        ax.grid(alpha=0.3)
+    if ax_r.get_lines():
+        ax_r.legend(fontsize=8, loc="best")
+    fig.suptitle("%s   (%s)" % (title, band_text), fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_curves(runs, out_dir, band, points):
+    groups = defaultdict(lambda: defaultdict(list))  # (env, variant, clip) -> model -> runs
+    ablations = defaultdict(lambda: defaultdict(list))  # (env, model, clip) -> variant -> runs
+    for r in runs:
+        s = r["summary"]
+        if is_fixed_policy(s["model"]):
+            continue  # fixed policies learn nothing: drawn as reference levels instead of curves
         groups[(s["env"], s["variant"], float(s["clip"]))][s["model"]].append(r)
+        ablations[(s["env"], s["model"], float(s["clip"]))][s["variant"]].append(r)
     written = []
     for (env, variant, clip), by_model in sorted(groups.items()):
-        fig, (ax_r, ax_l) = plt.subplots(1, 2, figsize=(12, 4.5))
-        for model in sorted(by_model, key=model_key):
-            rs = by_model[model]
-            color = MODEL_COLORS.get(model)
-            label = "%s (n=%d)" % (display_model(model), len(rs))
-            for ax, col in [(ax_r, "smoothed_return"), (ax_l, "smoothed_td_loss")]:
-                res = seed_band([(r["metrics"]["step"], r["metrics"][col]) for r in rs], points, band)
-                if res is None:
-                    continue
-                grid, mean, low, high, _ = res
-                line, = ax.plot(grid, mean, label=label, color=color, lw=1.6)
-                if low is not None:
-                    ax.fill_between(grid, low, high, color=line.get_color(), alpha=0.2, lw=0)
-        band_text = {"std": "band: ±1 sample std over seeds", "minmax": "band: min-max over seeds", "none": ""}[band]
-        ax_r.set_title("Smoothed episode return")
-        ax_r.set_xlabel("environment step")
-        ax_r.set_ylabel("return (EMA 0.9)")
-        ax_l.set_title("Smoothed TD loss")
-        ax_l.set_xlabel("environment step")
-        ax_l.set_ylabel("TD loss (EMA)")
-        finite = [ln.get_ydata() for ln in ax_l.get_lines()]
-        if finite and all(np.nanmin(y) > 0 for y in finite if np.isfinite(y).any()):
-            ax_l.set_yscale("log")
-        for ax in (ax_r, ax_l):
-            ax.grid(alpha=0.3)
-        if ax_r.get_lines():
-            ax_r.legend(fontsize=8, loc="best")
-        fig.suptitle("%s, %s, clip %s   (%s)" % (env, VARIANT_NAMES.get(variant, variant), clip_text(clip), band_text),
-                     fontsize=11)
-        fig.tight_layout()
+        lines = [("%s (n=%d)" % (display_model(m), len(by_model[m])), MODEL_COLORS.get(m), by_model[m])
+                 for m in sorted(by_model, key=model_key)]
+        title = "%s, %s, clip %s" % (env, VARIANT_NAMES.get(variant, variant), clip_text(clip))
         path = os.path.join(out_dir, "curves__%s__%s__clip%s.png" % (env.replace("/", "_"), variant, clip_text(clip)))
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        written.append(path)
+        written.append(draw_figure(path, title, lines, band, points, baseline_levels(runs, env)))
+    # Ablation sweeps: the variants of one model side by side (the paper's Tables 5-7).
+    for (env, model, clip), by_variant in sorted(ablations.items()):
+        if len(by_variant) < 2:
+            continue
+        order = sorted(by_variant, key=variant_key)
+        lines = [("%s (n=%d)" % (VARIANT_NAMES.get(v, v), len(by_variant[v])), None, by_variant[v]) for v in order]
+        title = "%s, %s ablations, clip %s" % (env, display_model(model), clip_text(clip))
+        path = os.path.join(out_dir, "ablation__%s__%s__clip%s.png" % (env.replace("/", "_"), model, clip_text(clip)))
+        written.append(draw_figure(path, title, lines, band, points, baseline_levels(runs, env)))
     return written
 
 
@@ -212,7 +261,7 @@ def plot_summary(runs, out_dir, metric):
     fig, axes = plt.subplots(len(envs), 1, figsize=(max(6, 0.9 * max(len(by_env[e]) for e in envs) + 2), 4.2 * len(envs)),
                              squeeze=False)
     for ax, env in zip(axes[:, 0], envs):
-        cells = sorted(by_env[env], key=lambda c: (c[1] != "full", c[1], model_key(c[0]), -c[2]))
+        cells = sorted(by_env[env], key=lambda c: (variant_key(c[1]), model_key(c[0]), -c[2]))
         several_variants = len({c[1] for c in cells}) > 1
         for i, cell in enumerate(cells):
             vals = np.asarray(by_env[env][cell])
@@ -223,9 +272,9 @@ def plot_summary(runs, out_dir, metric):
             ax.scatter(np.full(len(vals), i) + np.linspace(-0.15, 0.15, len(vals)), vals, s=10, color="black", zorder=3)
         labels = []
         for m, v, c in cells:
-            fixed = m == "random" or m.startswith("constant:")
+            fixed = is_fixed_policy(m)
             text = display_model(m) + ("" if fixed else "\nclip " + clip_text(c))
-            if several_variants:
+            if several_variants and not fixed:
                 text += "\n" + VARIANT_NAMES.get(v, v)
             labels.append(text)
         ax.set_xticks(range(len(cells)))

@@ -8,6 +8,8 @@
 
 namespace mdqn::experiments {
 
+bool is_baseline(const std::string& model) { return model == "random" || model.rfind("constant:", 0) == 0; }
+
 namespace {
 
 // The order of the paper's tables; names not listed sort after these, alphabetically.
@@ -23,9 +25,10 @@ int variant_rank(const std::string& v) {
   return it == order.end() ? static_cast<int>(order.size()) : static_cast<int>(it - order.begin());
 }
 
+// Learned rows first (variant, model, clip descending), then the fixed-policy baselines.
 bool row_before(const TableRow& a, const TableRow& b) {
-  return std::make_tuple(variant_rank(a.variant), a.variant, model_rank(a.model), a.model, -a.clip) <
-         std::make_tuple(variant_rank(b.variant), b.variant, model_rank(b.model), b.model, -b.clip);
+  return std::make_tuple(is_baseline(a.model), variant_rank(a.variant), a.variant, model_rank(a.model), a.model, -a.clip) <
+         std::make_tuple(is_baseline(b.model), variant_rank(b.variant), b.variant, model_rank(b.model), b.model, -b.clip);
 }
 
 struct Cell {
@@ -74,8 +77,6 @@ std::string display_variant(const std::string& variant) {
   if (variant == "last_state") return "Last-State Buffer";
   return variant;
 }
-
-bool is_baseline(const std::string& model) { return model == "random" || model.rfind("constant:", 0) == 0; }
 
 std::string display_clip(double clip) {
   if (clip == 0) return "none";
@@ -150,6 +151,10 @@ std::vector<ResultTable> build_tables(const std::vector<RunRecord>& runs, const 
     }
     tables.push_back(std::move(t));
   }
+  // Groups by env name, then variants in the ablation order (full, no_per, last_state, no_encoder).
+  std::stable_sort(tables.begin(), tables.end(), [](const ResultTable& a, const ResultTable& b) {
+    return std::make_tuple(a.env, variant_rank(a.variant), a.variant) < std::make_tuple(b.env, variant_rank(b.variant), b.variant);
+  });
   return tables;
 }
 

@@ -46,7 +46,9 @@ struct ResultTable {
   std::string env;
   std::string variant;          ///< the group's variant when per_variant, else ""
   bool several_variants = false;///< rows differ in variant (writers then show a Variant column)
-  std::vector<TableRow> rows;   ///< the paper's order: mamba, lstm, transformer, dqn, others; clip descending
+  /// The paper's order: per variant (full, no_per, last_state, no_encoder) mamba, lstm, transformer,
+  /// dqn, others, clip descending; fixed-policy baselines last.
+  std::vector<TableRow> rows;
 };
 
 /// Groups `runs` and computes every row. Throws std::runtime_error when the reference cell is

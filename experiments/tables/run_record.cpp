@@ -104,7 +104,7 @@ double metric_of(const RunRecord& run, const std::string& metric) {
   if (it != run.metrics.end()) return it->second;
   if (std::find(run.null_metrics.begin(), run.null_metrics.end(), metric) != run.null_metrics.end()) {
     throw std::runtime_error(run.path + ": metric '" + metric +
-                             "' is null (the run could not compute it, e.g. no episode ended inside the summary window)");
+                             "' is null: the run could not compute it (e.g. no episode ended inside the summary window, or no evaluation ran)");
   }
   std::string have;
   for (const auto& [name, value] : run.metrics) have += (have.empty() ? "" : ", ") + name;

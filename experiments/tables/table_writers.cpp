@@ -43,7 +43,7 @@ struct DisplayRow {
 DisplayRow display(const TableRow& r, int dec) {
   DisplayRow d;
   d.model = display_model(r.model);
-  d.variant = display_variant(r.variant);
+  d.variant = is_baseline(r.model) ? "-" : display_variant(r.variant);
   d.clip = is_baseline(r.model) ? "-" : display_clip(r.clip);
   d.max = opt_fixed(r.describe.max, dec);
   d.min = opt_fixed(r.describe.min, dec);

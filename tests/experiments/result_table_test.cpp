@@ -108,6 +108,7 @@ TEST_CASE("table: ablation variants are rows of one env table, compared with the
   for (int s = 0; s < 3; ++s) {
     write_summary(sweep, "mamba", 0.5, s, 20.0 + s, "full");
     write_summary(sweep, "mamba", 0.5, s, 10.0 + 2 * s, "no_per");
+    write_summary(sweep, "random", 0.5, s, 3.0 + s, "full");
   }
   TableOptions o = options_for("mamba:0.5");
   const auto runs = load_sweep_runs(sweep.string(), false).runs;
@@ -117,10 +118,14 @@ TEST_CASE("table: ablation variants are rows of one env table, compared with the
   CHECK(tables[0].rows[0].variant == "full");
   CHECK(tables[0].rows[0].is_reference);
   CHECK(*tables[0].rows[1].test.t < 0);
-  CHECK_THAT(to_markdown(tables, o), Catch::Contains("| Mamba-DQN | No PER | 0.5 |"));
+  CHECK_THAT(to_markdown(tables, o), Catch::Contains("| Mamba-DQN | No PER | 0.5 |") &&
+                                         Catch::Contains("| Random policy | - | - | 5.00 | 3.00 | 4.00 ± 1.00 |"));
+  // Fixed-policy baselines come after every learned row, whatever their variant.
+  CHECK(tables[0].rows.back().model == "random");
   o.per_variant = true;
   const auto per = build_tables(runs, o);
-  CHECK(per.size() == 2);
+  REQUIRE(per.size() == 2);
+  CHECK(per[0].variant == "full");
   CHECK(per[1].variant == "no_per");
   CHECK(per[1].rows[0].is_reference);
 }
