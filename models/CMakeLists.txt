@@ -10,6 +10,7 @@ add_library(mdqn_models
   transformer_encoder.cpp
   ops/selective_scan/selective_scan.cpp
   ops/selective_scan/selective_scan_cpu.cpp
+  ops/selective_scan/selective_scan_cpu_default.cpp
   ops/selective_scan/selective_scan_ref.cpp
 )
 add_library(mdqn::models ALIAS mdqn_models)
@@ -31,5 +32,12 @@ mdqn_set_warnings(mdqn_models)
 # The fused scan's N-lane loops only vectorise when GCC may if-convert float compares and
 # float->int conversions; this changes no result (no reassociation, unlike -ffast-math).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(ops/selective_scan/selective_scan_cpu.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+  set_source_files_properties(ops/selective_scan/selective_scan_cpu_default.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+  # A second copy of the kernel for AVX2 + FMA, picked at run time (selective_scan_cpu.cpp).
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    target_sources(mdqn_models PRIVATE ops/selective_scan/selective_scan_cpu_avx2.cpp)
+    set_source_files_properties(ops/selective_scan/selective_scan_cpu_avx2.cpp
+                                PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-mavx2;-mfma")
+    set_source_files_properties(ops/selective_scan/selective_scan_cpu.cpp PROPERTIES COMPILE_DEFINITIONS MDQN_SCAN_HAVE_AVX2)
+  endif()
 endif()

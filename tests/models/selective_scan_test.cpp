@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "models/ops/selective_scan.h"
+#include "models/ops/selective_scan/selective_scan_cpu.h"
 #include "models/ops/selective_scan/selective_scan_ref.h"
 #include "tests/models/tensor_checks.h"
 
@@ -121,6 +122,25 @@ TEST_CASE("selective_scan: every combination of D, z, delta_bias and softplus ma
       c.G = G, c.L = 37, c.N = 16;
       check_against_reference(c);
     }
+}
+
+TEST_CASE("selective_scan: the baseline and the AVX2 kernel both match the reference", "[models][selective_scan]") {
+  using mdqn::ops::cpu::Isa;
+  const Isa initial = mdqn::ops::cpu::active_isa();
+  for (Isa isa : {Isa::kDefault, Isa::kAvx2}) {
+    if (!mdqn::ops::cpu::force_isa(isa)) {
+      WARN("kernel " << mdqn::ops::cpu::isa_name(isa) << " not available on this CPU / build");
+      continue;
+    }
+    INFO("kernel " << mdqn::ops::cpu::isa_name(isa));
+    for (int64_t L : {1, 10, 129})
+      for (int64_t N : {1, 16, 33}) {
+        Case c;
+        c.L = L, c.N = N, c.G = 2, c.softplus = L != 10;
+        check_against_reference(c);
+      }
+  }
+  mdqn::ops::cpu::force_isa(initial);
 }
 
 TEST_CASE("selective_scan: a long sequence (L = 2049) matches the reference", "[models][selective_scan]") {

@@ -27,10 +27,9 @@ void launch_bwd_f32(const SelectiveScanBwdParams& p, const ScanBwdWorkspace& ws,
   const auto blocks = [](int64_t n) { return static_cast<unsigned>(std::min<int64_t>((n + 255) / 256, 4096)); };
   if (g.tiles_per_group > 1) {
     const int64_t outer = p.batch * p.ngroups, inner = p.dstate * p.seqlen;
-    detail::reduce_tiles_kernel<<<blocks(outer * inner), 256, 0, stream>>>(
-        ws.dB_part, static_cast<float*>(p.dB_ptr), outer, g.tiles_per_group, inner);
-    detail::reduce_tiles_kernel<<<blocks(outer * inner), 256, 0, stream>>>(
-        ws.dC_part, static_cast<float*>(p.dC_ptr), outer, g.tiles_per_group, inner);
+    detail::reduce_tiles_kernel<<<blocks(2 * outer * inner), 256, 0, stream>>>(
+        ws.dB_part, ws.dC_part, static_cast<float*>(p.dB_ptr), static_cast<float*>(p.dC_ptr), outer,
+        g.tiles_per_group, inner);
     detail::check_launch("reduce_tiles_kernel");
   }
   detail::reduce_batch_kernel<<<blocks(p.dim * p.dstate + 2 * p.dim), 256, 0, stream>>>(p, ws);

@@ -5,6 +5,14 @@
 
 namespace mdqn::ops::cpu {
 
+/// Instruction set of the kernel in use: AVX2+FMA when the CPU has it (x86-64 builds), else the
+/// baseline build. Results differ between the two in the last bits (FMA rounding).
+enum class Isa { kDefault, kAvx2 };
+Isa active_isa();
+/// For tests and benchmarks: pick the kernel; false (and no change) if the CPU or build lacks it.
+bool force_isa(Isa isa);
+const char* isa_name(Isa isa);
+
 /// Writes p.out_ptr. Work is split over (batch, group) pairs with at::parallel_for.
 template <typename T>
 void selective_scan_fwd(const SelectiveScanParams& p);

@@ -23,18 +23,23 @@ void selective_scan_fwd(const SelectiveScanParams& p, int device) {
 void selective_scan_bwd(const SelectiveScanBwdParams& p, int device) {
   const c10::cuda::CUDAGuard guard(static_cast<c10::DeviceIndex>(device));
   const ScanBwdWorkspaceSizes sizes = bwd_workspace_sizes(p);
-  const auto opts = torch::TensorOptions().dtype(torch::kFloat32).device(torch::kCUDA, device);
-  const auto scratch = [&](int64_t n) { return torch::empty({n > 0 ? n : 0}, opts); };
-  // Every element of each buffer that a kernel reads is written first by an earlier kernel.
-  torch::Tensor states = scratch(sizes.states), dB_part = scratch(sizes.bc_part), dC_part = scratch(sizes.bc_part);
-  torch::Tensor dA_part = scratch(sizes.row_part);
-  torch::Tensor dD_part = scratch(p.dD_ptr ? p.batch * p.dim : 0);
-  torch::Tensor ddb_part = scratch(p.ddelta_bias_ptr ? p.batch * p.dim : 0);
-  const auto ptr = [](torch::Tensor& t) { return t.numel() > 0 ? t.data_ptr<float>() : nullptr; };
+  // One allocation for all scratch buffers (fewer allocator calls per step at RL sizes); each part
+  // starts on a 16-byte boundary. Every element a kernel reads is written first by an earlier one.
+  const auto round4 = [](int64_t n) { return (n + 3) / 4 * 4; };
+  const int64_t n_states = round4(sizes.states), n_bc = round4(sizes.bc_part), n_row = round4(sizes.row_part);
+  const int64_t n_d = round4(p.dD_ptr ? p.batch * p.dim : 0), n_db = round4(p.ddelta_bias_ptr ? p.batch * p.dim : 0);
+  torch::Tensor scratch = torch::empty({n_states + 2 * n_bc + n_row + n_d + n_db},
+                                       torch::TensorOptions().dtype(torch::kFloat32).device(torch::kCUDA, device));
+  float* base = scratch.data_ptr<float>();
+  const auto take = [&base](int64_t n) {
+    float* q = n > 0 ? base : nullptr;
+    base += n;
+    return q;
+  };
   ScanBwdWorkspace ws;
-  ws.states = ptr(states);
-  ws.dB_part = ptr(dB_part), ws.dC_part = ptr(dC_part);
-  ws.dA_part = ptr(dA_part), ws.dD_part = ptr(dD_part), ws.ddelta_bias_part = ptr(ddb_part);
+  ws.states = take(n_states);
+  ws.dB_part = take(n_bc), ws.dC_part = take(n_bc);
+  ws.dA_part = take(n_row), ws.dD_part = take(n_d), ws.ddelta_bias_part = take(n_db);
   try {
     launch_bwd_f32(p, ws, at::cuda::getCurrentCUDAStream().stream());
   } catch (const std::runtime_error& e) {

@@ -17,8 +17,7 @@ struct ScanGeometry {
   int lanes = 1;            ///< threads per row: min(32, next power of two >= N)
   int states_per_lane = 1;  ///< 1, 2, 4 or 8 (N up to 256)
   int chunk = 16;           ///< time steps per register tile; also the backward's checkpoint spacing
-  int rows_per_pass = 1;    ///< rows per 256-thread block in one pass
-  int passes = 1;           ///< backward: rows handled one after another by the same threads
+  int rows_per_pass = 1;    ///< rows per 256-thread block
   int64_t n_chunks = 1;     ///< ceil(seqlen / chunk)
   int64_t tiles_per_group = 1;  ///< backward blocks per (batch, group); >1 needs a dB/dC reduction pass
 };
@@ -34,10 +33,8 @@ inline ScanGeometry scan_geometry(const SelectiveScanParams& p) {
   // registers; longer tiles spilled or halved the resident blocks.
   g.chunk = g.states_per_lane >= 4 ? 2 : 8 / g.states_per_lane;
   g.rows_per_pass = kScanThreads / g.lanes;
-  g.passes = 1;
   g.n_chunks = (p.seqlen + g.chunk - 1) / g.chunk;
-  const int64_t rows = static_cast<int64_t>(g.rows_per_pass) * g.passes;
-  g.tiles_per_group = (p.dim_per_group + rows - 1) / rows;
+  g.tiles_per_group = (p.dim_per_group + g.rows_per_pass - 1) / g.rows_per_pass;
   return g;
 }
 

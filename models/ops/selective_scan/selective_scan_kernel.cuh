@@ -23,7 +23,6 @@ constexpr int kVecU = 1, kVecDelta = 2, kVecZ = 4, kVecB = 8, kVecC = 16, kVecDo
 __host__ __device__ constexpr int chunk_for(int S) { return S >= 4 ? 2 : 8 / S; }
 // The forward keeps fewer steps in flight than the backward: fewer registers, more resident warps.
 __host__ __device__ constexpr int fwd_chunk_for(int S) { return S >= 4 ? 2 : 8 / S; }
-__host__ __device__ constexpr int passes_for(int S) { return 1; }
 
 __device__ __forceinline__ float softplus_f(float x) { return x <= 20.f ? log1pf(expf(x)) : x; }
 __device__ __forceinline__ float sigmoid_f(float x) { return 1.f / (1.f + expf(-x)); }
@@ -55,13 +54,41 @@ __device__ __forceinline__ void load_seq(const float* __restrict__ base, int64_t
   for (int k = 0; k < KT; ++k) v[k] = (t0 + k < L) ? base[(t0 + k) * stride] : 0.f;
 }
 
-// Every lane of a row holds the same KT values; lane k % W writes step k, so a row's stores coalesce.
+// Per-step work of a row (softplus, gate, loads and stores of u / delta / z / out) is spread over its
+// lanes instead of repeated on each: lane `lane` owns steps step_of<W, KT>(lane, j), j < per_lane<W, KT>.
+// With W > KT the lanes >= KT duplicate lanes < KT (same instruction, no extra issue), and only
+// owner_lane() stores.
 template <int W, int KT>
-__device__ __forceinline__ void store_seq(float* __restrict__ base, int64_t stride, int64_t t0, int64_t L, int lane,
-                                          bool ok, const float (&v)[KT]) {
+__host__ __device__ constexpr int per_lane() { return KT > W ? KT / W : 1; }
+template <int W, int KT>
+__device__ __forceinline__ int step_of(int lane, int j) {
+  constexpr int kOwners = KT / per_lane<W, KT>();
+  return (lane % kOwners) * per_lane<W, KT>() + j;
+}
+template <int W, int KT>
+__device__ __forceinline__ bool owner_lane(int lane) { return lane < KT / per_lane<W, KT>(); }
+
+// Sums v[k] over the row's W lanes and leaves the sum of step step_of(lane, j) in v[j]: a butterfly
+// while the lane count exceeds KT, then recursive halving, about one shuffle per step instead of
+// log2(W). Fixed order, so deterministic.
+template <int W, int KT>
+__device__ __forceinline__ void reduce_scatter(float (&v)[KT], int lane) {
 #pragma unroll
-  for (int k = 0; k < KT; ++k)
-    if (ok && (k % W) == lane && t0 + k < L) base[(t0 + k) * stride] = v[k];
+  for (int o = W / 2; o >= KT; o /= 2) {
+#pragma unroll
+    for (int k = 0; k < KT; ++k) v[k] += __shfl_xor_sync(0xffffffffu, v[k], o);
+  }
+  constexpr int kTop = (W < KT ? W : KT) / 2;
+#pragma unroll
+  for (int o = kTop, m = KT; o >= 1; o /= 2, m /= 2) {
+    const bool upper = lane & o;
+#pragma unroll
+    for (int i = 0; i < m / 2; ++i) {
+      const float send = upper ? v[i] : v[i + m / 2];
+      const float keep = upper ? v[i + m / 2] : v[i];
+      v[i] = keep + __shfl_xor_sync(0xffffffffu, send, o);
+    }
+  }
 }
 
 __device__ __forceinline__ const float* fptr(const void* p) { return static_cast<const float*>(p); }
@@ -71,15 +98,18 @@ __device__ __forceinline__ const float* fptr(const void* p) { return static_cast
 template <int W, int S, int KT, bool kCheckpoint>
 __global__ void __launch_bounds__(kScanThreads, 3)
     scan_fwd_kernel(const SelectiveScanParams p, int vec, float* __restrict__ states, int64_t n_chunks) {
-  constexpr int kRows = kScanThreads / W;
-  const int lane = threadIdx.x % W;
-  const int64_t row = static_cast<int64_t>(blockIdx.x) * kRows + threadIdx.x / W;
+  constexpr int kRows = kScanThreads / W, kPer = per_lane<W, KT>();
+  __shared__ float2 bc[kRows][KT];  // (dt, dt * u) of each step, broadcast to the row's lanes
+  const int lane = threadIdx.x % W, rib = threadIdx.x / W;
+  const int64_t row = static_cast<int64_t>(blockIdx.x) * kRows + rib;
   // Rows past the end still run (clamped to row 0) so that every lane reaches the shuffles.
   const bool row_ok = row < p.batch * p.dim;
   const int64_t b = row_ok ? row / p.dim : 0, d = row_ok ? row % p.dim : 0;
   const int64_t g = d / p.dim_per_group, L = p.seqlen;
   const float* u = fptr(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
   const float* dl = fptr(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
+  const float* z = p.z_ptr ? fptr(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride : nullptr;
+  float* out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
   const float* Bg = fptr(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride;
   const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
   float A2[S], Bmask[S];
@@ -110,10 +140,19 @@ __global__ void __launch_bounds__(kScanThreads, 3)
           if (lane + s * W < p.dstate) states[(row * (n_chunks - 1) + c - 1) * p.dstate + lane + s * W] = h[s];
       }
     }
-    float uv[KT], dv[KT], yv[KT];
-    load_seq<KT>(u, p.u_l_stride, t0, L, vec & kVecU, uv);
-    load_seq<KT>(dl, p.delta_l_stride, t0, L, vec & kVecDelta, dv);
-    float Bv[S][KT], Cv[S][KT];
+    float uo[kPer];
+    __syncwarp();  // the previous chunk's reads of bc are done
+#pragma unroll
+    for (int j = 0; j < kPer; ++j) {
+      const int64_t t = t0 + step_of<W, KT>(lane, j);
+      const bool ok = t < L;
+      uo[j] = ok ? u[t * p.u_l_stride] : 0.f;
+      float dt = (ok ? dl[t * p.delta_l_stride] : 0.f) + bias;
+      if (p.delta_softplus) dt = softplus_f(dt);
+      bc[rib][step_of<W, KT>(lane, j)] = make_float2(dt, dt * uo[j]);
+    }
+    __syncwarp();
+    float Bv[S][KT], Cv[S][KT], acc[KT];
 #pragma unroll
     for (int s = 0; s < S; ++s) {
       load_seq<KT>(Brow[s], p.B_l_stride, t0, L, vec & kVecB, Bv[s]);
@@ -121,28 +160,28 @@ __global__ void __launch_bounds__(kScanThreads, 3)
     }
 #pragma unroll
     for (int k = 0; k < KT; ++k) {
-      yv[k] = 0.f;
-      if (t0 + k >= L) break;  // uniform over the grid: every row shares t0
-      float dt = dv[k] + bias;
-      if (p.delta_softplus) dt = softplus_f(dt);
-      const float dtu = dt * uv[k];
-      float acc = 0.f;
+      acc[k] = 0.f;
+      if (t0 + k >= L) continue;  // uniform over the grid: every row shares t0
+      const float2 q = bc[rib][k];
 #pragma unroll
       for (int s = 0; s < S; ++s) {
-        h[s] = exp2f(dt * A2[s]) * h[s] + dtu * (Bv[s][k] * Bmask[s]);
-        if constexpr (!kCheckpoint) acc += Cv[s][k] * h[s];
+        h[s] = exp2f(q.x * A2[s]) * h[s] + q.y * (Bv[s][k] * Bmask[s]);
+        if constexpr (!kCheckpoint) acc[k] += Cv[s][k] * h[s];
       }
-      if constexpr (!kCheckpoint) yv[k] = row_sum<W>(acc) + Dd * uv[k];
     }
     if constexpr (!kCheckpoint) {
-      if (p.z_ptr) {
-        float zv[KT];
-        load_seq<KT>(fptr(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride, p.z_l_stride, t0, L, vec & kVecZ, zv);
+      reduce_scatter<W, KT>(acc, lane);
 #pragma unroll
-        for (int k = 0; k < KT; ++k) yv[k] *= zv[k] * sigmoid_f(zv[k]);
+      for (int j = 0; j < kPer; ++j) {
+        const int64_t t = t0 + step_of<W, KT>(lane, j);
+        if (!row_ok || !owner_lane<W, KT>(lane) || t >= L) continue;
+        float y = acc[j] + Dd * uo[j];
+        if (z) {
+          const float zt = z[t * p.z_l_stride];
+          y *= zt * sigmoid_f(zt);
+        }
+        out[t * p.out_l_stride] = y;
       }
-      float* out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
-      store_seq<W, KT>(out, p.out_l_stride, t0, L, lane, row_ok, yv);
     }
   }
 }

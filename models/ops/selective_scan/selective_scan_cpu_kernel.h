@@ -1,0 +1,373 @@
+// Body of the fused CPU selective scan (spec §3.2, §4.1, §4.3), compiled once per instruction set:
+// each selective_scan_cpu_<isa>.cpp defines MDQN_SCAN_ISA and includes this file (ATen's
+// CPU_CAPABILITY scheme). Legend: u, delta, z, out (Bsz, D, L); A (D, N); B, C (Bsz, G, N, L).
+#pragma once
+#ifndef MDQN_SCAN_ISA
+#error "define MDQN_SCAN_ISA before including selective_scan_cpu_kernel.h"
+#endif
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "models/ops/selective_scan/selective_scan_params.h"
+
+namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace {
+
+// Cephes-style expf: range reduction to [-ln2/2, ln2/2] and a degree-6 polynomial, written without
+// library calls or branches so the N-lane loops vectorise (std::exp would not). About 2 ulp.
+inline float exp_lane(float x) {
+  const float xc = std::min(std::max(x, -87.0f), 88.0f);
+  const float t = xc * 1.44269504088896341f + 0.5f;
+#if defined(__SSE4_1__)
+  const float fi = std::floor(t);  // one roundps; GCC does not vectorise the trick below with AVX2
+#else
+  float fi = static_cast<float>(static_cast<int32_t>(t));
+  fi -= static_cast<float>(fi > t);  // truncation -> floor, as arithmetic so GCC if-converts it
+#endif
+  float r = xc - fi * 0.693359375f;
+  r = r + fi * 2.12194440e-4f;
+  float poly = 1.9875691500e-4f;
+  poly = poly * r + 1.3981999507e-3f;
+  poly = poly * r + 8.3334519073e-3f;
+  poly = poly * r + 4.1665795894e-2f;
+  poly = poly * r + 1.6666665459e-1f;
+  poly = poly * r + 5.0000001201e-1f;
+  poly = poly * (r * r) + r + 1.0f;
+  const int32_t bits = (static_cast<int32_t>(fi) + 127) << 23;
+  float scale;
+  std::memcpy(&scale, &bits, sizeof(scale));
+  return poly * scale * static_cast<float>(x >= -87.0f);  // exact 0 below the float range
+}
+// Cephes-style logf for positive normal x: mantissa in [sqrt(1/2), sqrt(2)) and a degree-8
+// polynomial; selects instead of branches so it vectorises like exp_lane.
+inline float log_lane(float x) {
+  int32_t bits;
+  std::memcpy(&bits, &x, sizeof(bits));
+  const int32_t mbits = (bits & 0x007fffff) | 0x3f000000;
+  float m;
+  std::memcpy(&m, &mbits, sizeof(m));  // [0.5, 1)
+  const float small = static_cast<float>(m < 0.707106781186547524f);
+  const float e = static_cast<float>(((bits >> 23) & 0xff) - 126) - small;
+  m = m + m * small - 1.0f;
+  const float z = m * m;
+  float y = 7.0376836292e-2f;
+  y = y * m - 1.1514610310e-1f;
+  y = y * m + 1.1676998740e-1f;
+  y = y * m - 1.2420140846e-1f;
+  y = y * m + 1.4249322787e-1f;
+  y = y * m - 1.6668057665e-1f;
+  y = y * m + 2.0000714765e-1f;
+  y = y * m - 2.4999993993e-1f;
+  y = y * m + 3.3333331174e-1f;
+  y = y * m * z - 2.12194440e-4f * e - 0.5f * z;
+  return m + y + 0.693359375f * e;
+}
+// log1p(x) for x in [0, 1] as log(u) * x / (u - 1), u = 1 + x: exact where u rounds to 1.
+inline float log1p_lane(float x) {
+  const float u = 1.0f + x, d = u - 1.0f;
+  return d == 0.0f ? x : log_lane(u) * (x / d);
+}
+// PyTorch's softplus (beta 1, threshold 20) in the overflow-free form max(x, 0) + log1p(exp(-|x|)).
+inline float softplus_lane(float x) {
+  const float v = std::max(x, 0.0f) + log1p_lane(exp_lane(-std::abs(x)));
+  return x > 20.0f ? x : v;
+}
+inline float sigmoid_lane(float x) { return 1.0f / (1.0f + exp_lane(-x)); }
+
+// Double is the gradcheck path: accuracy over speed.
+inline double exp_lane(double x) { return std::exp(x); }
+inline double softplus_lane(double x) { return x <= 20.0 ? std::log1p(std::exp(x)) : x; }
+inline double sigmoid_lane(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+// Eight independent partial sums: vectorises without -ffast-math, and the fixed order keeps the
+// result bit-reproducible run to run.
+template <typename T>
+inline T lane_sum(const T* x, int64_t n) {
+  T acc[8] = {T(0), T(0), T(0), T(0), T(0), T(0), T(0), T(0)};
+  int64_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) acc[j] += x[i + j];
+  for (int j = 0; i < n; ++i, ++j) acc[j] += x[i];
+  return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+}
+
+// Copies B or C of one (batch, group) into a contiguous (L, N) tile: the lanes of one time step
+// become unit-stride, and the tile is reused by every channel of the group.
+template <typename T>
+void pack_tile(const T* src, int64_t n_stride, int64_t l_stride, int64_t L, int64_t N, T* dst) {
+  for (int64_t t = 0; t < L; ++t)
+    for (int64_t n = 0; n < N; ++n) dst[t * N + n] = src[n * n_stride + t * l_stride];
+}
+
+template <typename T>
+struct RowInputs {
+  const T* u;
+  const T* delta;
+  const T* z;
+  int64_t u_l, delta_l, z_l;
+  T D, bias;
+};
+
+template <typename T>
+RowInputs<T> row_inputs(const SelectiveScanParams& p, int64_t b, int64_t d) {
+  RowInputs<T> r;
+  r.u = static_cast<const T*>(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
+  r.delta = static_cast<const T*>(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
+  r.z = p.z_ptr ? static_cast<const T*>(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride : nullptr;
+  r.u_l = p.u_l_stride;
+  r.delta_l = p.delta_l_stride;
+  r.z_l = p.z_l_stride;
+  r.D = p.D_ptr ? static_cast<const T*>(p.D_ptr)[d * p.D_stride] : T(0);
+  r.bias = p.delta_bias_ptr ? static_cast<const T*>(p.delta_bias_ptr)[d * p.delta_bias_stride] : T(0);
+  return r;
+}
+
+template <typename T>
+void load_A_row(const SelectiveScanParams& p, int64_t d, T* Ad) {
+  const T* A = static_cast<const T*>(p.A_ptr) + d * p.A_d_stride;
+  for (int64_t n = 0; n < p.dstate; ++n) Ad[n] = A[n * p.A_n_stride];
+}
+
+// One row's time-step inputs made contiguous, with the per-step transcendentals done as vector
+// loops over t: raw = delta + bias, dt = softplus(raw) or raw, sz = sigmoid(z), gate = z * sz.
+template <typename T>
+struct RowBuffers {
+  T *u, *raw, *dt, *z, *sz, *gate, *sraw;  // sraw = sigmoid(raw), backward only
+};
+
+template <typename T>
+RowBuffers<T> carve_row(T* base, int64_t L) {
+  return {base, base + L, base + 2 * L, base + 3 * L, base + 4 * L, base + 5 * L, base + 6 * L};
+}
+constexpr int64_t kRowBuffers = 7;
+
+template <typename T>
+void prepare_row(const SelectiveScanParams& p, const RowInputs<T>& r, int64_t L, bool backward,
+                 const RowBuffers<T>& rb) {
+  T* __restrict u = rb.u;
+  T* __restrict raw = rb.raw;
+  T* __restrict dt = rb.dt;
+  for (int64_t t = 0; t < L; ++t) {
+    u[t] = r.u[t * r.u_l];
+    raw[t] = r.delta[t * r.delta_l] + r.bias;
+  }
+  if (p.delta_softplus) {
+    for (int64_t t = 0; t < L; ++t) dt[t] = softplus_lane(raw[t]);
+    if (backward) {
+      T* __restrict sraw = rb.sraw;
+      for (int64_t t = 0; t < L; ++t) sraw[t] = raw[t] > T(20) ? T(1) : sigmoid_lane(raw[t]);
+    }
+  } else {
+    std::copy(raw, raw + L, dt);
+  }
+  if (r.z) {
+    T* __restrict z = rb.z;
+    T* __restrict sz = rb.sz;
+    T* __restrict gate = rb.gate;
+    for (int64_t t = 0; t < L; ++t) z[t] = r.z[t * r.z_l];
+    for (int64_t t = 0; t < L; ++t) sz[t] = sigmoid_lane(z[t]);
+    for (int64_t t = 0; t < L; ++t) gate[t] = z[t] * sz[t];
+  }
+}
+
+// h = exp(dt A) h + dt u B; hc = h C. Also stores the decays and states when `a` / `hs` are given.
+template <typename T>
+inline void scan_lanes(const T* __restrict Ad, const T* __restrict Bn, const T* __restrict Cn, T dt, T dtu,
+                       T* __restrict h, T* __restrict hc, int64_t N) {
+  for (int64_t n = 0; n < N; ++n) {
+    h[n] = exp_lane(dt * Ad[n]) * h[n] + dtu * Bn[n];
+    hc[n] = h[n] * Cn[n];
+  }
+}
+template <typename T>
+inline void scan_lanes_saving(const T* __restrict Ad, const T* __restrict Bn, const T* __restrict hprev, T dt,
+                              T dtu, T* __restrict at, T* __restrict ht, int64_t N) {
+  for (int64_t n = 0; n < N; ++n) {
+    at[n] = exp_lane(dt * Ad[n]);
+    ht[n] = at[n] * hprev[n] + dtu * Bn[n];
+  }
+}
+
+template <typename T>
+void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>& scratch) {
+  const int64_t L = p.seqlen, N = p.dstate;
+  scratch.assign(static_cast<size_t>(2 * L * N + 3 * N + kRowBuffers * L), T(0));
+  T* Bt = scratch.data();
+  T* Ct = Bt + L * N;
+  T* Ad = Ct + L * N;
+  T* h = Ad + N;
+  T* hc = h + N;
+  const RowBuffers<T> rb = carve_row(hc + N, L);
+  pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
+            p.B_l_stride, L, N, Bt);
+  pack_tile(static_cast<const T*>(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride, p.C_n_stride,
+            p.C_l_stride, L, N, Ct);
+  for (int64_t d = g * p.dim_per_group; d < (g + 1) * p.dim_per_group; ++d) {
+    const RowInputs<T> r = row_inputs<T>(p, b, d);
+    prepare_row(p, r, L, false, rb);
+    T* out = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
+    load_A_row(p, d, Ad);
+    std::fill(h, h + N, T(0));
+    for (int64_t t = 0; t < L; ++t) {
+      scan_lanes(Ad, Bt + t * N, Ct + t * N, rb.dt[t], rb.dt[t] * rb.u[t], h, hc, N);
+      T y = lane_sum(hc, N) + r.D * rb.u[t];
+      if (r.z) y *= rb.gate[t];
+      out[t * p.out_l_stride] = y;
+    }
+  }
+}
+
+// Per-(batch, channel) partial sums of the gradients that are reduced over the batch afterwards.
+template <typename T>
+struct Partials {
+  std::vector<T> dA, dD, dbias;  // (Bsz, D, N), (Bsz, D), (Bsz, D)
+};
+
+// One reverse step over the N lanes: lam = a[t+1] lam + dy C (anext null at t = L-1), then the
+// per-lane terms of du, ddt, dA, dB, dC (spec §4.1). Returns sum lam B via s1 and sum lam A a h[t-1].
+template <typename T>
+inline void reverse_lanes(const T* __restrict anext, const T* __restrict Ad, const T* __restrict Bn,
+                          const T* __restrict Cn, const T* __restrict at, const T* __restrict ht,
+                          const T* __restrict hprev, T dt, T dtu, T dy, T* __restrict lam, T* __restrict t1,
+                          T* __restrict t2, T* __restrict dAacc, T* __restrict dBn, T* __restrict dCn, int64_t N) {
+  if (anext) {
+    for (int64_t n = 0; n < N; ++n) lam[n] = anext[n] * lam[n] + dy * Cn[n];
+  } else {
+    for (int64_t n = 0; n < N; ++n) lam[n] = dy * Cn[n];
+  }
+  for (int64_t n = 0; n < N; ++n) {
+    const T la = lam[n] * at[n] * hprev[n];
+    t1[n] = lam[n] * Bn[n];
+    t2[n] = Ad[n] * la;
+    dAacc[n] += dt * la;
+    dBn[n] += lam[n] * dtu;
+    dCn[n] += dy * ht[n];
+  }
+}
+
+template <typename T>
+void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>& part, std::vector<T>& scratch) {
+  const int64_t L = p.seqlen, N = p.dstate, Dm = p.dim;
+  // Tiles: B, C, dB, dC, decays a[t], states h[t] (each L x N), dy per step, then per-lane rows.
+  scratch.assign(static_cast<size_t>(6 * L * N + L + 6 * N + kRowBuffers * L), T(0));
+  T* Bt = scratch.data();
+  T* Ct = Bt + L * N;
+  T* dBt = Ct + L * N;
+  T* dCt = dBt + L * N;
+  T* a = dCt + L * N;
+  T* hs = a + L * N;
+  T* dys = hs + L * N;
+  T* Ad = dys + L;
+  T* lam = Ad + N;
+  T* zeros = lam + N;
+  T* t1 = zeros + N;
+  T* t2 = t1 + N;
+  T* dAacc = t2 + N;
+  const RowBuffers<T> rb = carve_row(dAacc + N, L);
+  pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
+            p.B_l_stride, L, N, Bt);
+  pack_tile(static_cast<const T*>(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride, p.C_n_stride,
+            p.C_l_stride, L, N, Ct);
+  const T* dout_b = static_cast<const T*>(p.dout_ptr) + b * p.dout_batch_stride;
+  for (int64_t d = g * p.dim_per_group; d < (g + 1) * p.dim_per_group; ++d) {
+    const RowInputs<T> r = row_inputs<T>(p, b, d);
+    prepare_row(p, r, L, true, rb);
+    const T* dout = dout_b + d * p.dout_d_stride;
+    const int64_t row = (b * Dm + d) * L;
+    T* du = static_cast<T*>(p.du_ptr) + row;
+    T* ddelta = static_cast<T*>(p.ddelta_ptr) + row;
+    T* dz = p.dz_ptr ? static_cast<T*>(p.dz_ptr) + row : nullptr;
+    load_A_row(p, d, Ad);
+    // Pass 1, forward recompute: decays, states, and dy (through the gate, from the pre-gate y).
+    for (int64_t t = 0; t < L; ++t) {
+      const T dt = rb.dt[t];
+      T* ht = hs + t * N;
+      scan_lanes_saving(Ad, Bt + t * N, t > 0 ? ht - N : zeros, dt, dt * rb.u[t], a + t * N, ht, N);
+      const T gt = dout[t * p.dout_l_stride];
+      if (r.z) {
+        T* hc = t1;
+        const T* Cn = Ct + t * N;
+        for (int64_t n = 0; n < N; ++n) hc[n] = ht[n] * Cn[n];
+        const T y = lane_sum(hc, N) + r.D * rb.u[t];
+        const T zt = rb.z[t], sz = rb.sz[t];
+        dz[t] = gt * y * sz * (T(1) + zt * (T(1) - sz));
+        dys[t] = gt * rb.gate[t];
+      } else {
+        dys[t] = gt;
+      }
+    }
+    // Pass 2, reverse scan of the adjoint: lam[t] = dy[t] C[t] + a[t+1] lam[t+1].
+    std::fill(dAacc, dAacc + N, T(0));
+    T dD = T(0), dbias = T(0);
+    for (int64_t t = L - 1; t >= 0; --t) {
+      const T ut = rb.u[t], dt = rb.dt[t], dy = dys[t];
+      reverse_lanes(t + 1 < L ? a + (t + 1) * N : nullptr, Ad, Bt + t * N, Ct + t * N, a + t * N, hs + t * N,
+                    t > 0 ? hs + (t - 1) * N : zeros, dt, dt * ut, dy, lam, t1, t2, dAacc, dBt + t * N,
+                    dCt + t * N, N);
+      const T s1 = lane_sum(t1, N);
+      T ddt = s1 * ut + lane_sum(t2, N);
+      du[t] = r.D * dy + dt * s1;
+      dD += dy * ut;
+      if (p.delta_softplus) ddt *= rb.sraw[t];
+      ddelta[t] = ddt;
+      dbias += ddt;
+    }
+    std::copy(dAacc, dAacc + N, part.dA.data() + (b * Dm + d) * N);
+    part.dD[b * Dm + d] = dD;
+    part.dbias[b * Dm + d] = dbias;
+  }
+  T* dB = static_cast<T*>(p.dB_ptr) + (b * p.ngroups + g) * N * L;
+  T* dC = static_cast<T*>(p.dC_ptr) + (b * p.ngroups + g) * N * L;
+  for (int64_t t = 0; t < L; ++t)
+    for (int64_t n = 0; n < N; ++n) {
+      dB[n * L + t] = dBt[t * N + n];
+      dC[n * L + t] = dCt[t * N + n];
+    }
+}
+
+}  // namespace
+
+template <typename T>
+void selective_scan_fwd(const SelectiveScanParams& p) {
+  at::parallel_for(0, p.batch * p.ngroups, 1, [&](int64_t begin, int64_t end) {
+    std::vector<T> scratch;
+    for (int64_t i = begin; i < end; ++i) fwd_task<T>(p, i / p.ngroups, i % p.ngroups, scratch);
+  });
+}
+
+template <typename T>
+void selective_scan_bwd(const SelectiveScanBwdParams& p) {
+  const int64_t Bsz = p.batch, Dm = p.dim, N = p.dstate;
+  Partials<T> part;
+  part.dA.assign(static_cast<size_t>(Bsz * Dm * N), T(0));
+  part.dD.assign(static_cast<size_t>(Bsz * Dm), T(0));
+  part.dbias.assign(static_cast<size_t>(Bsz * Dm), T(0));
+  at::parallel_for(0, Bsz * p.ngroups, 1, [&](int64_t begin, int64_t end) {
+    std::vector<T> scratch;
+    for (int64_t i = begin; i < end; ++i) bwd_task<T>(p, i / p.ngroups, i % p.ngroups, part, scratch);
+  });
+  // Fixed-order reduction over the batch: the same inputs give bit-identical gradients.
+  T* dA = static_cast<T*>(p.dA_ptr);
+  std::fill(dA, dA + Dm * N, T(0));
+  for (int64_t b = 0; b < Bsz; ++b)
+    for (int64_t i = 0; i < Dm * N; ++i) dA[i] += part.dA[b * Dm * N + i];
+  if (p.dD_ptr) {
+    T* dD = static_cast<T*>(p.dD_ptr);
+    std::fill(dD, dD + Dm, T(0));
+    for (int64_t b = 0; b < Bsz; ++b)
+      for (int64_t d = 0; d < Dm; ++d) dD[d] += part.dD[b * Dm + d];
+  }
+  if (p.ddelta_bias_ptr) {
+    T* db = static_cast<T*>(p.ddelta_bias_ptr);
+    std::fill(db, db + Dm, T(0));
+    for (int64_t b = 0; b < Bsz; ++b)
+      for (int64_t d = 0; d < Dm; ++d) db[d] += part.dbias[b * Dm + d];
+  }
+}
+
+}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
