@@ -1,8 +1,9 @@
 // AleBackend over ALE's own C++ library (find_package(ale) -> ale::ale-lib, ALE >= 0.8: the
 // game_over(with_truncation) / game_truncated() API). Built instead of the ale-py backend when
-// cmake/Ale.cmake finds it. ROMs are not part of the C++ library: `rom_path` is required.
+// cmake/Ale.cmake finds it. ROMs are not part of the C++ library: `rom_path` or MDQN_ALE_ROM_DIR.
 #include <ale/ale_interface.hpp>
 
+#include <cstdlib>
 #include <stdexcept>
 
 #include "envs/atari/ale_backend.h"
@@ -14,10 +15,15 @@ namespace {
 class NativeAleBackend final : public AleBackend {
  public:
   explicit NativeAleBackend(const AleSettings& s) : settings_(s) {
-    if (s.rom_path.empty())
-      throw std::runtime_error(
-          "ALE (native backend): env option rom_path is required (the ROM file of '" + s.game +
-          "'; ALE's C++ library ships no ROMs)");
+    if (settings_.rom_path.empty()) {
+      // ale-py's layout: <dir>/<game>.bin, e.g. MDQN_ALE_ROM_DIR=.venv/lib/python3.11/site-packages/ale_py/roms
+      if (const char* dir = std::getenv("MDQN_ALE_ROM_DIR"); dir && *dir)
+        settings_.rom_path = std::string(dir) + "/" + settings_.game + ".bin";
+      else
+        throw std::runtime_error("ALE (native backend): no ROM for '" + settings_.game +
+                                 "': set env option rom_path, or MDQN_ALE_ROM_DIR to a folder holding " +
+                                 settings_.game + ".bin (ALE's C++ library ships no ROMs)");
+    }
     ale::Logger::setMode(ale::Logger::Error);
   }
 
