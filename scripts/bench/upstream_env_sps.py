@@ -6,7 +6,7 @@ The reference side of `mdqn bench env`: prints one JSON line
    "steps_per_cpu_s": N/C, "episodes": E, "versions": {...}}
 and exits 0; exits 3 with {"env": ID, "error": "..."} when the upstream package is missing, and 2
 for an unknown env id. Supported ids: highway-fast-v0 (highway-env), LunarLander-v3 (gymnasium[box2d]),
-ALE/Pong-v5 and PongNoFrameskip-v4 (ale-py; wrapped to 84x84 grayscale like ours, see make()).
+ALE/Pong-v5 and PongNoFrameskip-v4 (ale-py + cv2 84x84 grayscale, as ours; see make()).
 Environments are built with gymnasium.make, i.e. as users get them (default wrappers included).
 
 Usage: .venv/bin/python scripts/bench/upstream_env_sps.py --env highway-fast-v0 [--seconds 10]
@@ -36,9 +36,18 @@ def make(env_id):
 
         gym.register_envs(ale_py)
         versions["ale-py"] = ale_py.__version__
-        # Our Pong observation is the 84x84 grayscale frame: do the same work (cv2 inside both wrappers).
-        env = gym.wrappers.GrayscaleObservation(gym.make(env_id))
-        return gym.wrappers.ResizeObservation(env, (84, 84)), versions
+        import cv2
+        import numpy as np
+
+        versions["opencv"] = cv2.__version__
+        # Our Pong observation is the authors' 84x84 frame (Gymnasium 0.29's cv2 GrayScaleObservation +
+        # ResizeObservation); do the same cv2 work here. Gymnasium 1.x's GrayscaleObservation computes
+        # in float64 numpy and would make the upstream side about 3x slower than the emulator alone.
+        def preprocess(obs):
+            return cv2.resize(cv2.cvtColor(obs, cv2.COLOR_RGB2GRAY), (84, 84), interpolation=cv2.INTER_AREA)
+
+        space = gym.spaces.Box(0, 255, (84, 84), np.uint8)
+        return gym.wrappers.TransformObservation(gym.make(env_id), preprocess, space), versions
     return gym.make(env_id), versions
 
 
