@@ -90,6 +90,16 @@ def main():
         for seed in range(10):
             obs, _ = env.reset(seed=seed)
             w.writerow([seed] + [repr(float(v)) for v in obs])
+    # With wind: the reset observation (wind acts in the reset step) and the generator's next
+    # random() after reset, which pins the draw count (16 doubles + one 64-bit word for both indices).
+    env = gym.make("LunarLander-v3", enable_wind=True)
+    with open(os.path.join(a.out, "lunar_upstream_reset_wind.csv"), "w", newline="") as f:
+        f.write(f"# LunarLander-v3(enable_wind=True) upstream reset observations, {versions}\n")
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["seed"] + [f"s{i}" for i in range(8)] + ["next_random"])
+        for seed in range(10):
+            obs, _ = env.reset(seed=seed)
+            w.writerow([seed] + [repr(float(v)) for v in obs] + [repr(env.unwrapped.np_random.random())])
 
 
 if __name__ == "__main__":

@@ -103,3 +103,13 @@ TEST_CASE("LunarLander engine: engines push and spin the craft as the spec says"
     CHECK(r3.reward - (right.shaping() - noop.shaping()) - r0.reward == Approx(-0.03).margin(1e-9));
   }
 }
+
+TEST_CASE("LunarLander engine: a hovering heuristic episode is truncated at agent step 1000", "[envs][lunar]") {
+  // Seed 33 never comes to rest under the heuristic on Box2D 2.4.1 (found with mdqn rollout).
+  LunarLander env;
+  const LunarEpisode e = lunar_episode(env, 33, LunarPolicy::kHeuristic, nullptr);
+  CHECK(e.length == 1000);
+  CHECK(e.truncated);
+  CHECK_FALSE(e.terminated);
+  CHECK(env.elapsed_steps() == 1000);
+}

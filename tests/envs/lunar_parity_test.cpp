@@ -168,6 +168,20 @@ TEST_CASE("LunarLander parity: seed 0..9 reset observations match upstream to 1e
   }
 }
 
+TEST_CASE("LunarLander parity: with wind, reset observations and the generator stream match upstream", "[envs][lunar][parity]") {
+  LunarLanderOptions o;
+  o.enable_wind = true;
+  LunarLander env(o);
+  for (const auto& c : read_csv("lunar_upstream_reset_wind.csv")) {
+    const auto obs = env.reset(std::stoull(c.at(0)));
+    for (int i = 0; i < 8; ++i) {
+      CAPTURE(c.at(0), i);
+      CHECK(obs[i] == Approx(std::stod(c.at(i + 1))).margin(1e-3));
+    }
+    CHECK(env.rng().random() == std::stod(c.at(9)));
+  }
+}
+
 // Tolerances: the KS test at alpha = 0.01 on the whole return distribution; medians and outcome
 // shares within the stated margins. Means are held to the same-engine windows of spec §14.2/§15
 // instead of upstream's, since Box2D 2.4.1 has a known heavier negative tail (spec §14.3).
