@@ -133,45 +133,62 @@ void load_A_row(const SelectiveScanParams& p, int64_t d, T* Ad) {
   for (int64_t n = 0; n < p.dstate; ++n) Ad[n] = A[n * p.A_n_stride];
 }
 
-// One row's time-step inputs made contiguous, with the per-step transcendentals done as vector
-// loops over t: raw = delta + bias, dt = softplus(raw) or raw, sz = sigmoid(z), gate = z * sz.
+// A block of rows' time-step inputs made contiguous ((rows, L) each), with the per-step
+// transcendentals done as long vector loops over rows x L: raw = delta + bias, dt = softplus(raw)
+// or raw, sz = sigmoid(z), gate = z * sz, sraw = sigmoid(raw) (backward only). Blocking rows keeps
+// these loops long when L is short (L = 8 in RL), where per-row loops were mostly overhead.
 template <typename T>
 struct RowBuffers {
-  T *u, *raw, *dt, *z, *sz, *gate, *sraw;  // sraw = sigmoid(raw), backward only
-};
-
-template <typename T>
-RowBuffers<T> carve_row(T* base, int64_t L) {
-  return {base, base + L, base + 2 * L, base + 3 * L, base + 4 * L, base + 5 * L, base + 6 * L};
-}
-constexpr int64_t kRowBuffers = 7;
-
-template <typename T>
-void prepare_row(const SelectiveScanParams& p, const RowInputs<T>& r, int64_t L, bool backward,
-                 const RowBuffers<T>& rb) {
-  T* __restrict u = rb.u;
-  T* __restrict raw = rb.raw;
-  T* __restrict dt = rb.dt;
-  for (int64_t t = 0; t < L; ++t) {
-    u[t] = r.u[t * r.u_l];
-    raw[t] = r.delta[t * r.delta_l] + r.bias;
+  T *u, *raw, *dt, *z, *sz, *gate, *sraw;
+  RowBuffers row(int64_t i, int64_t L) const {
+    const int64_t o = i * L;
+    return {u + o, raw + o, dt + o, z + o, sz + o, gate + o, sraw + o};
   }
+};
+constexpr int64_t kRowBuffers = 7;
+constexpr int64_t kRowBlockElems = 4096;
+
+inline int64_t row_block(int64_t L, int64_t rows) { return std::max<int64_t>(1, std::min(rows, kRowBlockElems / std::max<int64_t>(L, 1))); }
+
+template <typename T>
+RowBuffers<T> carve_rows(T* base, int64_t n) {
+  return {base, base + n, base + 2 * n, base + 3 * n, base + 4 * n, base + 5 * n, base + 6 * n};
+}
+
+template <typename T>
+void prepare_rows(const SelectiveScanParams& p, int64_t b, int64_t d0, int64_t rows, int64_t L, bool backward,
+                  const RowBuffers<T>& rb) {
+  const int64_t n = rows * L;
+  for (int64_t i = 0; i < rows; ++i) {
+    const RowInputs<T> r = row_inputs<T>(p, b, d0 + i);
+    T* __restrict u = rb.u + i * L;
+    T* __restrict raw = rb.raw + i * L;
+    for (int64_t t = 0; t < L; ++t) {
+      u[t] = r.u[t * r.u_l];
+      raw[t] = r.delta[t * r.delta_l] + r.bias;
+    }
+    if (r.z) {
+      T* __restrict z = rb.z + i * L;
+      for (int64_t t = 0; t < L; ++t) z[t] = r.z[t * r.z_l];
+    }
+  }
+  const T* __restrict raw = rb.raw;
+  T* __restrict dt = rb.dt;
   if (p.delta_softplus) {
-    for (int64_t t = 0; t < L; ++t) dt[t] = softplus_lane(raw[t]);
+    for (int64_t k = 0; k < n; ++k) dt[k] = softplus_lane(raw[k]);
     if (backward) {
       T* __restrict sraw = rb.sraw;
-      for (int64_t t = 0; t < L; ++t) sraw[t] = raw[t] > T(20) ? T(1) : sigmoid_lane(raw[t]);
+      for (int64_t k = 0; k < n; ++k) sraw[k] = raw[k] > T(20) ? T(1) : sigmoid_lane(raw[k]);
     }
   } else {
-    std::copy(raw, raw + L, dt);
+    std::copy(raw, raw + n, dt);
   }
-  if (r.z) {
-    T* __restrict z = rb.z;
+  if (p.z_ptr) {
+    const T* __restrict z = rb.z;
     T* __restrict sz = rb.sz;
     T* __restrict gate = rb.gate;
-    for (int64_t t = 0; t < L; ++t) z[t] = r.z[t * r.z_l];
-    for (int64_t t = 0; t < L; ++t) sz[t] = sigmoid_lane(z[t]);
-    for (int64_t t = 0; t < L; ++t) gate[t] = z[t] * sz[t];
+    for (int64_t k = 0; k < n; ++k) sz[k] = sigmoid_lane(z[k]);
+    for (int64_t k = 0; k < n; ++k) gate[k] = z[k] * sz[k];
   }
 }
 
@@ -196,20 +213,24 @@ inline void scan_lanes_saving(const T* __restrict Ad, const T* __restrict Bn, co
 template <typename T>
 void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>& scratch) {
   const int64_t L = p.seqlen, N = p.dstate;
-  scratch.assign(static_cast<size_t>(2 * L * N + 3 * N + kRowBuffers * L), T(0));
+  const int64_t blk = row_block(L, p.dim_per_group);
+  scratch.assign(static_cast<size_t>(2 * L * N + 3 * N + kRowBuffers * blk * L), T(0));
   T* Bt = scratch.data();
   T* Ct = Bt + L * N;
   T* Ad = Ct + L * N;
   T* h = Ad + N;
   T* hc = h + N;
-  const RowBuffers<T> rb = carve_row(hc + N, L);
+  const RowBuffers<T> rbs = carve_rows(hc + N, blk * L);
   pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
             p.B_l_stride, L, N, Bt);
   pack_tile(static_cast<const T*>(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride, p.C_n_stride,
             p.C_l_stride, L, N, Ct);
-  for (int64_t d = g * p.dim_per_group; d < (g + 1) * p.dim_per_group; ++d) {
+  const int64_t d_end = (g + 1) * p.dim_per_group;
+  for (int64_t d = g * p.dim_per_group; d < d_end; ++d) {
+    const int64_t i = (d - g * p.dim_per_group) % blk;
+    if (i == 0) prepare_rows(p, b, d, std::min(blk, d_end - d), L, false, rbs);
+    const RowBuffers<T> rb = rbs.row(i, L);
     const RowInputs<T> r = row_inputs<T>(p, b, d);
-    prepare_row(p, r, L, false, rb);
     T* out = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
     load_A_row(p, d, Ad);
     std::fill(h, h + N, T(0));
@@ -254,7 +275,8 @@ template <typename T>
 void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>& part, std::vector<T>& scratch) {
   const int64_t L = p.seqlen, N = p.dstate, Dm = p.dim;
   // Tiles: B, C, dB, dC, decays a[t], states h[t] (each L x N), dy per step, then per-lane rows.
-  scratch.assign(static_cast<size_t>(6 * L * N + L + 6 * N + kRowBuffers * L), T(0));
+  const int64_t blk = row_block(L, p.dim_per_group);
+  scratch.assign(static_cast<size_t>(6 * L * N + L + 6 * N + kRowBuffers * blk * L), T(0));
   T* Bt = scratch.data();
   T* Ct = Bt + L * N;
   T* dBt = Ct + L * N;
@@ -268,15 +290,18 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
   T* t1 = zeros + N;
   T* t2 = t1 + N;
   T* dAacc = t2 + N;
-  const RowBuffers<T> rb = carve_row(dAacc + N, L);
+  const RowBuffers<T> rbs = carve_rows(dAacc + N, blk * L);
   pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
             p.B_l_stride, L, N, Bt);
   pack_tile(static_cast<const T*>(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride, p.C_n_stride,
             p.C_l_stride, L, N, Ct);
   const T* dout_b = static_cast<const T*>(p.dout_ptr) + b * p.dout_batch_stride;
-  for (int64_t d = g * p.dim_per_group; d < (g + 1) * p.dim_per_group; ++d) {
+  const int64_t d_end = (g + 1) * p.dim_per_group;
+  for (int64_t d = g * p.dim_per_group; d < d_end; ++d) {
+    const int64_t i = (d - g * p.dim_per_group) % blk;
+    if (i == 0) prepare_rows(p, b, d, std::min(blk, d_end - d), L, true, rbs);
+    const RowBuffers<T> rb = rbs.row(i, L);
     const RowInputs<T> r = row_inputs<T>(p, b, d);
-    prepare_row(p, r, L, true, rb);
     const T* dout = dout_b + d * p.dout_d_stride;
     const int64_t row = (b * Dm + d) * L;
     T* du = static_cast<T*>(p.du_ptr) + row;
