@@ -8,5 +8,5 @@ sweep:
   clips: [1.0]
   seeds: [0, 1, 2, 3, 4]
   variants: [full]
-  baselines: [random, constant]
+  baselines: [random]       # constant-action rows (6 actions x 5 seeds x 1.5M steps) add nothing in Pong: they lose 21-0
   reference: {model: mamba, clip: 1.0}
