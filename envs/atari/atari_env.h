@@ -10,7 +10,7 @@
 // The RGB screen (210x160x3) behind the current frame is render_rgb() (for videos).
 //
 // One agent step (frameskip k; max_pool_frames pools the last two):
-//   act a ─ frame 1 ─ frame 2 ─ ... ─ frame k-1 ─ frame k ──> [max(k-1, k)] ─ gray ─ resize ─> frame()
+//   act a - frame 1 - frame 2 - ... - frame k-1 - frame k --> [max(k-1, k)] - gray - resize -> frame()
 #include <cstdint>
 #include <memory>
 #include <string>
