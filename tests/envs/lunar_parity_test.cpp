@@ -137,16 +137,40 @@ double ks_critical_001(size_t n, size_t m) {
   return 1.628 * std::sqrt(static_cast<double>(n + m) / (static_cast<double>(n) * static_cast<double>(m)));
 }
 
+/// Three standard errors of the difference of two medians (normal approximation,
+/// SE(median) = 1.2533 * sd / sqrt(n)).
+double median_tolerance(const Summary& a, size_t n, const Summary& b, size_t m) {
+  return 3 * 1.2533 * std::sqrt(a.std * a.std / static_cast<double>(n) + b.std * b.std / static_cast<double>(m));
+}
+
+/// Three standard errors of the difference of two means.
+double mean_tolerance(const Summary& a, size_t n, const Summary& b, size_t m) {
+  return 3 * std::sqrt(a.std * a.std / static_cast<double>(n) + b.std * b.std / static_cast<double>(m));
+}
+
+/// Three standard errors of the difference of two outcome shares, at least 0.01.
+double share_tolerance(double p, size_t n, double q, size_t m) {
+  return std::max(0.01, 3 * std::sqrt(p * (1 - p) / static_cast<double>(n) + q * (1 - q) / static_cast<double>(m)));
+}
+
 struct Comparison {
   Summary up, cpp;
   double ks = 0, ks_crit = 0;
+  size_t n = 0, m = 0;
+  double median_tol() const { return median_tolerance(up, n, cpp, m); }
+  double mean_tol() const { return mean_tolerance(up, n, cpp, m); }
+  bool share_close(const std::string& outcome) const {
+    const double p = share(up, outcome), q = share(cpp, outcome);
+    return std::abs(p - q) < share_tolerance(p, n, q, m);
+  }
 };
 
 Comparison compare(const std::string& policy, LunarPolicy p) {
   const auto ref = upstream(policy);
   REQUIRE(ref.size() >= 100);
   const auto mine = ours(ref, p);
-  Comparison c{summarize(ref), summarize(mine), ks_statistic(ref, mine), ks_critical_001(ref.size(), mine.size())};
+  Comparison c{summarize(ref), summarize(mine), ks_statistic(ref, mine), ks_critical_001(ref.size(), mine.size()),
+               ref.size(), mine.size()};
   INFO(policy << ": upstream mean " << c.up.mean << " std " << c.up.std << " median " << c.up.median << " length "
               << c.up.mean_length << " | ours mean " << c.cpp.mean << " std " << c.cpp.std << " median "
               << c.cpp.median << " length " << c.cpp.mean_length << " | KS " << c.ks << " (crit " << c.ks_crit << ")");
@@ -182,16 +206,18 @@ TEST_CASE("LunarLander parity: with wind, reset observations and the generator s
   }
 }
 
-// Tolerances: the KS test at alpha = 0.01 on the whole return distribution; medians and outcome
-// shares within the stated margins. Means are held to the same-engine windows of spec §14.2/§15
-// instead of upstream's, since Box2D 2.4.1 has a known heavier negative tail (spec §14.3).
+// Tolerances: the two-sample KS test at alpha = 0.01 on the whole return distribution; medians
+// and outcome shares within three standard errors of their difference. Means are compared with
+// upstream only for the heuristic; for the poor policies they are held to the same-engine windows
+// of spec §14.2/§15, since Box2D 2.4.1 has a known heavier negative tail (spec §14.3).
 TEST_CASE("LunarLander parity: heuristic returns are distributed as upstream's", "[envs][lunar][parity]") {
   const Comparison c = compare("heuristic", LunarPolicy::kHeuristic);
   CHECK(c.ks < c.ks_crit);
-  CHECK(std::abs(c.cpp.mean - c.up.mean) < 10.0);
-  CHECK(std::abs(c.cpp.median - c.up.median) < 10.0);
-  CHECK(std::abs(share(c.cpp, "landed") - share(c.up, "landed")) < 0.03);
-  CHECK(std::abs(share(c.cpp, "crash") - share(c.up, "crash")) < 0.02);
+  CHECK(std::abs(c.cpp.mean - c.up.mean) < c.mean_tol());
+  CHECK(std::abs(c.cpp.median - c.up.median) < c.median_tol());
+  CHECK(c.share_close("landed"));
+  CHECK(c.share_close("crash"));
+  CHECK(c.share_close("out"));
   // Spec §15 item 11 on this engine.
   CHECK(c.cpp.mean >= 225.0);
   CHECK(c.cpp.mean <= 255.0);
@@ -202,8 +228,9 @@ TEST_CASE("LunarLander parity: heuristic returns are distributed as upstream's",
 TEST_CASE("LunarLander parity: random-policy returns are distributed as upstream's", "[envs][lunar][parity]") {
   const Comparison c = compare("random", LunarPolicy::kRandom);
   CHECK(c.ks < c.ks_crit);
-  CHECK(std::abs(c.cpp.median - c.up.median) < 10.0);
-  CHECK(std::abs(share(c.cpp, "out") - share(c.up, "out")) < 0.03);
+  CHECK(std::abs(c.cpp.median - c.up.median) < c.median_tol());
+  CHECK(c.share_close("out"));
+  CHECK(c.share_close("crash"));
   CHECK(std::abs(c.cpp.mean_length - c.up.mean_length) < 0.1 * c.up.mean_length);
   // Spec §15 item 13 on this engine.
   CHECK(c.cpp.mean >= -230.0);
@@ -216,7 +243,7 @@ TEST_CASE("LunarLander parity: random-policy returns are distributed as upstream
 TEST_CASE("LunarLander parity: no-op returns are distributed as upstream's", "[envs][lunar][parity]") {
   const Comparison c = compare("noop", LunarPolicy::kNoop);
   CHECK(c.ks < c.ks_crit);
-  CHECK(std::abs(c.cpp.median - c.up.median) < 5.0);
+  CHECK(std::abs(c.cpp.median - c.up.median) < c.median_tol());
   CHECK(std::abs(c.cpp.mean_length - c.up.mean_length) < 0.1 * c.up.mean_length);
   // Spec §15 item 12 on this engine: (almost) always a crash, after 48-234 steps.
   CHECK(share(c.cpp, "crash") >= 0.999);
