@@ -8,7 +8,7 @@
 3. With --mdqn, also runs `mdqn rollout` for each policy and prints scipy's two-sample KS p-values
    as an independent cross-check (informational; the Catch2 cases decide pass or fail).
 
-Exit status 0 when the Catch2 cases pass.
+Exit status 0 when the Catch2 cases pass, 1 when they fail, 3 when gymnasium[box2d] is missing.
 Usage: .venv/bin/python scripts/parity/lunar_parity.py --tests build/tests/envs/mdqn_envs_tests [--mdqn build/mdqn]
 """
 import argparse
@@ -35,6 +35,13 @@ def main():
     p.add_argument("--episodes", type=int, default=1000)
     p.add_argument("--seed", type=int, default=0)
     a = p.parse_args()
+    try:
+        import gymnasium  # noqa: F401
+        import Box2D  # noqa: F401
+    except ImportError as e:
+        print(f"lunar parity: gymnasium[box2d] is not importable by {sys.executable} ({e}); "
+              "run scripts/setup-deps.sh", file=sys.stderr)
+        return 3
     if a.episodes < 100:
         sys.exit(f"--episodes: expected >= 100 (the Catch2 cases require it), got {a.episodes}")
     with tempfile.TemporaryDirectory(prefix="mdqn-lunar-parity-") as tmp:
@@ -55,7 +62,7 @@ def main():
                 print(f"scipy ks_2samp {policy}: D = {res.statistic:.4f}, p = {res.pvalue:.4f} "
                       f"(ours mean {sum(ours) / len(ours):.2f}, upstream {sum(up) / len(up):.2f})")
     print("lunar parity:", "PASS" if rc == 0 else "FAIL")
-    return rc
+    return 0 if rc == 0 else 1
 
 
 if __name__ == "__main__":
