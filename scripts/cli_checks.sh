@@ -33,7 +33,6 @@ check "no subcommand is an error" 2 "$mdqn"
 check "unknown subcommand" 2 "$mdqn" frobnicate
 
 for f in "$root"/experiments/configs/*.yaml; do
-  case "$(basename "$f")" in sweep_*|table*) continue ;; esac
   check "config check $(basename "$f")" 0 "$mdqn" config check "$f"
 done
 
