@@ -8,6 +8,7 @@ add_library(mdqn_models
   q_head.cpp
   q_network.cpp
   transformer_encoder.cpp
+  ops/causal_conv1d/causal_conv1d.cpp
   ops/selective_scan/selective_scan.cpp
   ops/selective_scan/selective_scan_cpu.cpp
   ops/selective_scan/selective_scan_cpu_default.cpp

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "models/ops/causal_conv1d.h"
 #include "models/ops/selective_scan.h"
 
 namespace mdqn::models {
@@ -62,20 +63,25 @@ MambaBlockImpl::MambaBlockImpl(int64_t d_model, const MambaConfig& cfg)
 torch::Tensor MambaBlockImpl::forward(const torch::Tensor& x) {
   TORCH_CHECK(x.dim() == 3 && x.size(2) == d_model_, "MambaBlock: input must have shape (B, L, ", d_model_, "), got ",
               x.sizes());
-  const int64_t L = x.size(1);
+  const int64_t Bsz = x.size(0), L = x.size(1);
   const torch::Tensor xz = in_proj->forward(x);  // (B, L, 2 Di)
-  // (B, Di, L) views: the scan takes any strides, so no transposed copies are made here.
-  const torch::Tensor xs = xz.narrow(2, 0, d_inner_).transpose(1, 2);
+  // Everything stays in (B, L, channels) memory so each projection is one plain GEMM; the scan
+  // reads (B, Di, L) views of it, since it takes any strides.
+  const torch::Tensor xs = xz.narrow(2, 0, d_inner_);
   const torch::Tensor z = xz.narrow(2, d_inner_, d_inner_).transpose(1, 2);
-  const torch::Tensor u = torch::silu(conv1d->forward(xs).narrow(2, 0, L));  // causal: first L outputs
-  const torch::Tensor x_dbl = x_proj->forward(u.transpose(1, 2));          // (B, L, R + 2N)
-  const torch::Tensor dt_low = x_dbl.narrow(2, 0, dt_rank_);
-  const torch::Tensor Bm = x_dbl.narrow(2, dt_rank_, d_state_).transpose(1, 2);  // (B, N, L)
-  const torch::Tensor Cm = x_dbl.narrow(2, dt_rank_ + d_state_, d_state_).transpose(1, 2);
+  const torch::Tensor conv_w = conv1d->weight.view({d_inner_, d_conv_});
+  const c10::optional<torch::Tensor> conv_b =
+      conv1d->bias.defined() ? c10::optional<torch::Tensor>(conv1d->bias) : c10::nullopt;
+  const torch::Tensor u = torch::silu(ops::causal_conv1d(xs, conv_w, conv_b));  // (B, L, Di)
+  const torch::Tensor x_dbl = x_proj->forward(u).view({Bsz * L, dt_rank_ + 2 * d_state_});
+  const torch::Tensor Bm = x_dbl.narrow(1, dt_rank_, d_state_).view({Bsz, L, d_state_}).transpose(1, 2);
+  const torch::Tensor Cm = x_dbl.narrow(1, dt_rank_ + d_state_, d_state_).view({Bsz, L, d_state_}).transpose(1, 2);
   // dt_proj's bias is added inside the scan (delta_bias), before the softplus.
-  const torch::Tensor delta = torch::matmul(dt_low, dt_proj->weight.t()).transpose(1, 2);  // (B, Di, L)
+  const torch::Tensor delta =
+      torch::mm(x_dbl.narrow(1, 0, dt_rank_), dt_proj->weight.t()).view({Bsz, L, d_inner_}).transpose(1, 2);
   const torch::Tensor A = -torch::exp(A_log_);
-  const torch::Tensor y = ops::selective_scan(u, delta, A, Bm, Cm, D_, z, dt_proj->bias, /*delta_softplus=*/true);
+  const torch::Tensor y = ops::selective_scan(u.transpose(1, 2), delta, A, Bm, Cm, D_, z, dt_proj->bias,
+                                              /*delta_softplus=*/true);
   return out_proj->forward(y.transpose(1, 2));
 }
 

@@ -167,7 +167,10 @@ torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, c
                            const torch::Tensor& B, const torch::Tensor& C, const torch::Tensor& D,
                            const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus) {
   const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
-  torch::Tensor out = torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
+  // Like mamba-ssm, out takes delta's layout: in the block that is (Bsz, L, D) memory, so the
+  // out_proj that follows reads it as a plain matrix with no transposed copy.
+  const bool dense = delta.is_non_overlapping_and_dense();
+  torch::Tensor out = dense ? torch::empty_like(delta) : torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
   SelectiveScanParams p = fill_params(dims, u, delta, A, as_groups(B), as_groups(C), D, z, delta_bias, softplus);
   p.out_ptr = out.data_ptr();
   p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1), p.out_l_stride = out.stride(2);

@@ -1,0 +1,14 @@
+#pragma once
+// Depthwise causal conv1d in channels-last layout, the Mamba block's short convolution, as one op
+// with a hand-written backward (LibTorch's depthwise conv1d backward loops over channels on CPU).
+#include <torch/torch.h>
+
+namespace mdqn::ops {
+
+/// out[b, t, c] = bias[c] + sum_k weight[c, k] * x[b, t - (K - 1) + k, c], with x = 0 before t = 0
+/// (nn.Conv1d(C, C, K, groups = C, padding = K - 1) truncated to the first L outputs).
+/// x (B, L, C) with any strides, float32 or float64; weight (C, K); bias (C) or none, same dtype
+/// and device. Returns (B, L, C) contiguous. Differentiable in x, weight and bias; deterministic.
+torch::Tensor causal_conv1d(const torch::Tensor& x, const torch::Tensor& weight, const c10::optional<torch::Tensor>& bias);
+
+}  // namespace mdqn::ops
