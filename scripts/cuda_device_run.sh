@@ -43,15 +43,16 @@ if has bench || has train; then
     { grep -E "error|FAILED" "$out/build_mdqn.log" | head -30; }
 fi
 if has bench && [[ -x "$build/mdqn" ]]; then
-  box 240 "$build/mdqn" bench scan-cuda --repeats 20 >"$out/bench.log" 2>&1
+  box 240 "$build/mdqn" bench scan --device cuda --repeats 20 >"$out/bench.log" 2>&1
   echo "bench rc=$?"
   cat "$out/bench.log"
 fi
 if has train && [[ -x "$build/mdqn" && -n "${MDQN_TRAIN_CONFIG:-}" ]]; then
   for dev in cuda cpu; do
     box 150 "$build/mdqn" train "$MDQN_TRAIN_CONFIG" --set run.device=$dev ${MDQN_TRAIN_SETS:-} \
-      >"$out/train_$dev.log" 2>&1
+      --set run.name=gpu_check_$dev --out /tmp/mdqn-runs --fresh >"$out/train_$dev.log" 2>&1
     echo "train $dev rc=$?"
     tail -8 "$out/train_$dev.log"
+    for f in $(find /tmp/mdqn-runs/gpu_check_$dev -name "*.csv" 2>/dev/null | head -2); do head -1 "$f"; tail -1 "$f"; done
   done
 fi

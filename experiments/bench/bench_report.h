@@ -39,6 +39,7 @@ struct BenchOptions {
   std::string env;       ///< --env ID for env/train benchmarks ("" = each benchmark's default set)
   std::string model;     ///< --model KIND for the train benchmark ("" = every kind)
   bool vs_python = false;///< also run the Python reference in the same invocation and print ratios
+  std::string device = "cpu";  ///< --device for the scan benchmark: cpu, or cuda (bench_scan_cuda.cpp)
 };
 
 /// Times `fn` `repeats` times after `warmup` calls; returns a row in milliseconds.

@@ -57,14 +57,15 @@ void fwd_bwd(ScanInputs& in, Fn&& scan) {
   for (auto& t : in.leaves) t.mutable_grad() = torch::Tensor();
 }
 
-void scan_rows(BenchReport& r, int64_t bsz, int64_t dim, int64_t L, int64_t N, int repeats, int ref_repeats) {
+void scan_rows(BenchReport& r, int64_t bsz, int64_t dim, int64_t L, int64_t N, int repeats, int ref_repeats,
+               int ref_warmup) {
   const std::string shape = "(" + std::to_string(bsz) + "," + std::to_string(dim) + "," + std::to_string(L) + "," +
                             std::to_string(N) + ")";
   ScanInputs in = make_scan_inputs(bsz, dim, L, N);
   const BenchRow fused =
       time_ms("fused fwd+bwd " + shape, repeats, 2, [&] { fwd_bwd(in, ops::selective_scan); });
   const BenchRow ref =
-      time_ms("reference fwd+bwd " + shape, ref_repeats, 1, [&] { fwd_bwd(in, ops::selective_scan_ref); });
+      time_ms("reference fwd+bwd " + shape, ref_repeats, ref_warmup, [&] { fwd_bwd(in, ops::selective_scan_ref); });
   r.rows.push_back(fused);
   r.rows.push_back(ref);
   const bool rl_shape = L <= 16;
@@ -88,16 +89,19 @@ BenchRow encoder_row(const std::string& kind, int repeats) {
 }  // namespace
 
 std::vector<BenchReport> bench_scan(const BenchOptions& o) {
+  if (o.device == "cuda") return bench_scan_cuda(o);
   BenchReport r;
   r.title = "Selective scan (CPU float32): fused op vs composed-op reference; Mamba vs LSTM encoder";
   r.notes.push_back(set_allocator());
   r.notes.push_back("intra-op threads: " + std::to_string(at::get_num_threads()));
   const int reps = o.quick ? 3 : o.repeats;
-  scan_rows(r, 64, 256, 8, 32, reps, o.quick ? 2 : std::max(3, o.repeats / 2));
+  scan_rows(r, 64, 256, 8, 32, reps, o.quick ? 3 : std::max(3, o.repeats / 2), 1);
+  // The reference materialises several (16, 1024, 1024, 16) float tensors (about 1 GiB each) and
+  // keeps every step's state for autograd: one cold run is all it gets.
   if (o.quick)
-    scan_rows(r, 16, 256, 256, 16, 2, 1);
+    scan_rows(r, 16, 256, 256, 16, 2, 1, 0);
   else
-    scan_rows(r, 16, 1024, 1024, 16, std::max(3, o.repeats / 4), 3);
+    scan_rows(r, 16, 1024, 1024, 16, 3, 1, 0);
   const BenchRow mamba = encoder_row("mamba", reps);
   const BenchRow lstm = encoder_row("lstm", reps);
   r.rows.push_back(mamba);

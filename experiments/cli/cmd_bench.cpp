@@ -17,6 +17,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     c->add_option("--env", options.env, "env id for env/train benchmarks (default: each benchmark's set)");
     c->add_option("--model", options.model, "encoder kind for the train benchmark: dqn, lstm, transformer, mamba");
     c->add_flag("--vs-python", options.vs_python, "also run the Python reference in this invocation and print ratios");
+    c->add_option("--device", options.device, "device for the scan benchmark")->check(CLI::IsMember({"cpu", "cuda"}));
   };
   for (const Benchmark& b : benchmarks()) {
     auto* c = bench->add_subcommand(b.name, b.description);
