@@ -7,7 +7,11 @@
 #include <malloc.h>
 #endif
 
+#include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "experiments/bench/benchmarks.h"
@@ -28,6 +32,43 @@ std::string set_allocator() {
 #else
   return "allocator: system default (both sides)";
 #endif
+}
+
+// Wall-clock and process CPU time of the same samples. On a shared machine other processes stretch
+// the wall clock of both sides unevenly; CPU time shows what each side itself costs.
+std::pair<BenchRow, BenchRow> time_wall_cpu(const std::string& name, int repeats, int warmup,
+                                            const std::function<void()>& fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> wall, cpu;
+  for (int i = 0; i < repeats; ++i) {
+    timespec c0, c1;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+    const auto w0 = std::chrono::steady_clock::now();
+    fn();
+    const auto w1 = std::chrono::steady_clock::now();
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+    wall.push_back(std::chrono::duration<double, std::milli>(w1 - w0).count());
+    cpu.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6);
+  }
+  auto row = [&](const std::string& n, std::vector<double>& v, const char* unit) {
+    return BenchRow{n, median(v), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()),
+                    unit, repeats};
+  };
+  return {row(name, wall, "ms"), row(name + " [cpu]", cpu, "ms cpu")};
+}
+
+// Adds the wall and CPU rows of `a` and `b` and the ratio b / a for both clocks; `met` judges it.
+void add_pair(BenchReport& r, const std::pair<BenchRow, BenchRow>& a, const std::pair<BenchRow, BenchRow>& b,
+              const std::string& ratio_name, const std::string& target, const std::function<bool(double)>& met) {
+  r.rows.push_back(a.first);
+  r.rows.push_back(b.first);
+  r.rows.push_back(a.second);
+  r.rows.push_back(b.second);
+  for (int clock = 0; clock < 2; ++clock) {
+    const double va = clock ? a.second.median : a.first.median, vb = clock ? b.second.median : b.first.median;
+    const double ratio = vb / va;
+    r.ratios.push_back({ratio_name + (clock ? " [cpu]" : " [wall]"), ratio, target, met(ratio)});
+  }
 }
 
 struct ScanInputs {
@@ -62,25 +103,22 @@ void scan_rows(BenchReport& r, int64_t bsz, int64_t dim, int64_t L, int64_t N, i
   const std::string shape = "(" + std::to_string(bsz) + "," + std::to_string(dim) + "," + std::to_string(L) + "," +
                             std::to_string(N) + ")";
   ScanInputs in = make_scan_inputs(bsz, dim, L, N);
-  const BenchRow fused =
-      time_ms("fused fwd+bwd " + shape, repeats, 2, [&] { fwd_bwd(in, ops::selective_scan); });
-  const BenchRow ref =
-      time_ms("reference fwd+bwd " + shape, ref_repeats, ref_warmup, [&] { fwd_bwd(in, ops::selective_scan_ref); });
-  r.rows.push_back(fused);
-  r.rows.push_back(ref);
+  const auto fused =
+      time_wall_cpu("fused fwd+bwd " + shape, repeats, 2, [&] { fwd_bwd(in, ops::selective_scan); });
+  const auto ref = time_wall_cpu("reference fwd+bwd " + shape, ref_repeats, ref_warmup,
+                                 [&] { fwd_bwd(in, ops::selective_scan_ref); });
   const bool rl_shape = L <= 16;
-  const double ratio = ref.median / fused.median;
-  r.ratios.push_back({"fused speed-up over reference " + shape, ratio, rl_shape ? ">= 20x" : "",
-                      !rl_shape || ratio >= 20.0});
+  add_pair(r, fused, ref, "fused speed-up over reference " + shape, rl_shape ? ">= 20x" : "",
+           [rl_shape](double x) { return !rl_shape || x >= 20.0; });
 }
 
-BenchRow encoder_row(const std::string& kind, int repeats) {
+std::pair<BenchRow, BenchRow> encoder_rows(const std::string& kind, int repeats) {
   models::QNetworkConfig cfg;  // paper highway preset: MLP 25 -> 256 -> 128, d_model 128, d_state 32
   cfg.encoder = kind;
   torch::manual_seed(0);
   auto enc = models::make_encoder(cfg, {25}, 8);
   const torch::Tensor x = torch::randn({64, 8, 25});
-  return time_ms(kind + " encoder fwd+bwd (B 64, T 8, obs 25, d_model 128)", repeats, 3, [&] {
+  return time_wall_cpu(kind + " encoder fwd+bwd (B 64, T 8, obs 25, d_model 128)", repeats, 3, [&] {
     enc->forward(x).sum().backward();
     for (auto& p : enc->parameters()) p.mutable_grad() = torch::Tensor();
   });
@@ -89,11 +127,11 @@ BenchRow encoder_row(const std::string& kind, int repeats) {
 }  // namespace
 
 std::vector<BenchReport> bench_scan(const BenchOptions& o) {
-  if (o.device == "cuda") return bench_scan_cuda(o);
   BenchReport r;
   r.title = "Selective scan (CPU float32): fused op vs composed-op reference; Mamba vs LSTM encoder";
   r.notes.push_back(set_allocator());
   r.notes.push_back("intra-op threads: " + std::to_string(at::get_num_threads()));
+  r.notes.push_back("[wall] = steady clock, [cpu] = this process's CPU time over the same samples");
   const int reps = o.quick ? 3 : o.repeats;
   scan_rows(r, 64, 256, 8, 32, reps, o.quick ? 3 : std::max(3, o.repeats / 2), 1);
   // The reference materialises several (16, 1024, 1024, 16) float tensors (about 1 GiB each) and
@@ -102,12 +140,9 @@ std::vector<BenchReport> bench_scan(const BenchOptions& o) {
     scan_rows(r, 16, 256, 256, 16, 2, 1, 0);
   else
     scan_rows(r, 16, 1024, 1024, 16, 3, 1, 0);
-  const BenchRow mamba = encoder_row("mamba", reps);
-  const BenchRow lstm = encoder_row("lstm", reps);
-  r.rows.push_back(mamba);
-  r.rows.push_back(lstm);
-  const double ratio = mamba.median / lstm.median;
-  r.ratios.push_back({"mamba / lstm encoder time", ratio, "<= 1.5x", ratio <= 1.5});
+  const auto mamba = encoder_rows("mamba", reps);
+  const auto lstm = encoder_rows("lstm", reps);
+  add_pair(r, lstm, mamba, "mamba / lstm encoder time", "<= 1.5x", [](double x) { return x <= 1.5; });
   return {r};
 }
 
