@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 
 #include "experiments/cli/commands.h"
@@ -64,11 +65,15 @@ int run_table(const TableArgs& a) {
 }  // namespace
 
 void add_table_command(CLI::App& app, int& exit_code) {
-  static TableArgs args;
+  // Owned by the callback (not static), so each run_cli call starts from the defaults.
+  auto args_ptr = std::make_shared<TableArgs>();
+  TableArgs& args = *args_ptr;
   auto* cmd = app.add_subcommand("table", "Paper-format result tables of a sweep (Max, Min, Mean ± Std, t-test, "
                                           "Cohen's d, IQM with bootstrap CI) as Markdown, CSV and LaTeX");
   cmd->add_option("SWEEP_DIR", args.sweep_dir, "sweep directory holding runs/*/summary.json")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--metric", args.metrics, "summary.json metric to tabulate (repeatable; default mean_smoothed_return)");
+  // One value per --metric, so a following SWEEP_DIR is never swallowed as a second metric.
+  cmd->add_option("--metric", args.metrics, "summary.json metric to tabulate (repeatable; default mean_smoothed_return)")
+      ->allow_extra_args(false);
   cmd->add_option("--reference", args.reference,
                   "reference row MODEL:CLIP[:VARIANT], e.g. mamba:0.5 (default: `reference:` of SWEEP_DIR/sweep.yaml; "
                   "variant defaults to full)");
@@ -82,7 +87,7 @@ void add_table_command(CLI::App& app, int& exit_code) {
                 "one table per (env, variant), each against MODEL:CLIP of that variant (default: one per env, variants as rows)");
   cmd->add_flag("--allow-incomplete", args.allow_incomplete, "skip run directories without summary.json instead of failing");
   cmd->add_flag("--quiet", args.quiet, "do not print the Markdown tables, only the files written");
-  cmd->callback([&exit_code] { exit_code = run_table(args); });
+  cmd->callback([&exit_code, args_ptr] { exit_code = run_table(*args_ptr); });
 }
 
 }  // namespace mdqn::experiments

@@ -94,6 +94,8 @@ std::vector<ResultTable> build_tables(const std::vector<RunRecord>& runs, const 
   // group key -> cell key -> cell; std::map keeps groups sorted by env (and variant).
   std::map<std::pair<std::string, std::string>, std::vector<Cell>> groups;
   for (const RunRecord& run : runs) {
+    // A fixed policy has no TD loss (it never learns): leave it out of that table instead of failing.
+    if (is_baseline(run.model) && run.metrics.count(options.metric) == 0) continue;
     const double score = metric_of(run, options.metric);
     auto& cells = groups[{run.env, options.per_variant ? run.variant : std::string()}];
     auto it = std::find_if(cells.begin(), cells.end(), [&](const Cell& c) {

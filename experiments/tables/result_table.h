@@ -51,7 +51,8 @@ struct ResultTable {
   std::vector<TableRow> rows;
 };
 
-/// Groups `runs` and computes every row. Throws std::runtime_error when the reference cell is
+/// Groups `runs` and computes every row. Fixed-policy baselines without the metric (a TD loss) are
+/// left out; any other run without it is an error. Throws std::runtime_error when the reference cell is
 /// missing from a group (listing the cells there), when two runs share a cell and seed (naming both
 /// files), or when a run lacks the metric (naming the file).
 std::vector<ResultTable> build_tables(const std::vector<RunRecord>& runs, const TableOptions& options);

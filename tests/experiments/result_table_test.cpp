@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "experiments/cli/commands.h"
 #include "experiments/tables/table_writers.h"
 #include "tests/support/temp_dir.h"
 
@@ -122,6 +123,17 @@ TEST_CASE("table: ablation variants are rows of one env table, compared with the
                                          Catch::Contains("| Random policy | - | - | 5.00 | 3.00 | 4.00 ± 1.00 |"));
   // Fixed-policy baselines come after every learned row, whatever their variant.
   CHECK(tables[0].rows.back().model == "random");
+  // The baselines' TD loss is null (they never learn): the TD-loss table leaves them out.
+  for (int s = 0; s < 3; ++s) {
+    std::ofstream(sweep / "runs" / ("highway-fast-v0__random__full__clip0.5__seed" + std::to_string(s)) / "summary.json")
+        << R"({"env": "highway-fast-v0", "model": "random", "variant": "full", "clip": 0.5, "seed": )" << s
+        << R"(, "steps": 20000, "metrics": {"mean_smoothed_return": 3, "mean_smoothed_td_loss": null}})";
+  }
+  TableOptions td = o;
+  td.metric = "mean_smoothed_td_loss";
+  const auto td_tables = build_tables(load_sweep_runs(sweep.string(), false).runs, td);
+  CHECK(td_tables[0].rows.size() == 2);
+  CHECK(td_tables[0].rows.back().model == "mamba");
   o.per_variant = true;
   const auto per = build_tables(runs, o);
   REQUIRE(per.size() == 2);
@@ -217,4 +229,32 @@ TEST_CASE("table writers: number formats", "[experiments][tables]") {
   CHECK(display_clip(0.25) == "0.25");
   CHECK(display_clip(0) == "none");
   CHECK(display_model("constant:1") == "Constant action 1");
+}
+
+TEST_CASE("mdqn table: writes the three files from sweep.yaml's reference; bad input exits 2", "[experiments][tables][cli]") {
+  mdqn::testing::TempDir tmp;
+  const fs::path sweep = fake_sweep(tmp);
+  const std::string dir = sweep.string();
+  auto run = [](std::vector<std::string> args) {
+    args.insert(args.begin(), "mdqn");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    return run_cli(static_cast<int>(argv.size()), argv.data());
+  };
+  CHECK(run({"table", dir, "--quiet"}) == kExitBadInput);  // no sweep.yaml yet: no reference
+  std::ofstream(sweep / "sweep.yaml") << "sweep:\n  name: fake\n  reference: {model: mamba, clip: 0.5, variant: full}\n";
+  CHECK(run({"table", dir, "--quiet", "--bootstrap-replicates", "500"}) == kExitOk);
+  CHECK(fs::exists(sweep / "tables" / "mean_smoothed_return.md"));
+  CHECK(fs::exists(sweep / "tables" / "mean_smoothed_return.csv"));
+  CHECK(fs::exists(sweep / "tables" / "mean_smoothed_return.tex"));
+  CHECK(run({"table", dir, "--quiet", "--test", "student", "--metric", "mean_smoothed_td_loss", "--out",
+             (tmp.path() / "out").string()}) == kExitOk);
+  std::ifstream csv(tmp.path() / "out" / "mean_smoothed_td_loss.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  CHECK_THAT(row, Catch::Contains(",student,"));
+  CHECK(run({"table", dir, "--reference", "mamba"}) == kExitBadInput);
+  CHECK(run({"table", dir, "--test", "bayes"}) == kExitBadInput);
+  CHECK(run({"table", (tmp.path() / "nope").string()}) == kExitBadInput);
 }
