@@ -49,7 +49,7 @@ if has bench && [[ -x "$build/mdqn" ]]; then
 fi
 if has train && [[ -x "$build/mdqn" && -n "${MDQN_TRAIN_CONFIG:-}" ]]; then
   for dev in cuda cpu; do
-    box 150 "$build/mdqn" train "$MDQN_TRAIN_CONFIG" --set run.device=$dev ${MDQN_TRAIN_SETS:-} \
+    box 100 "$build/mdqn" train "$MDQN_TRAIN_CONFIG" --set run.device=$dev ${MDQN_TRAIN_SETS:-} \
       --set run.name=gpu_check_$dev --out /tmp/mdqn-runs --fresh >"$out/train_$dev.log" 2>&1
     echo "train $dev rc=$?"
     tail -8 "$out/train_$dev.log"

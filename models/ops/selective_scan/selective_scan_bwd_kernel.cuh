@@ -48,6 +48,19 @@ __global__ void __launch_bounds__(kScanThreads, 2)
 
   for (int64_t c = n_chunks - 1; c >= 0; --c) {
     const int64_t t0 = c * KT;
+    if (c >= kAhead) {  // chunks run last to first: prefetch the one kAhead earlier
+      const int64_t tp = t0 - kAhead * KT, tl = tp + step_of<W, KT>(lane, 0);
+#pragma unroll
+      for (int s = 0; s < S; ++s) {
+        prefetch_l2(Brow[s] + tp * p.B_l_stride);
+        prefetch_l2(Crow[s] + tp * p.C_l_stride);
+        if (c > kAhead && lane + s * W < N) prefetch_l2(ws.states + (row * (n_chunks - 1) + c - kAhead - 1) * N + lane + s * W);
+      }
+      prefetch_l2(u + tl * p.u_l_stride);
+      prefetch_l2(dl + tl * p.delta_l_stride);
+      prefetch_l2(gout + tl * p.dout_l_stride);
+      if (z) prefetch_l2(z + tl * p.z_l_stride);
+    }
     float Bv[S][KT], Cv[S][KT];
 #pragma unroll
     for (int s = 0; s < S; ++s) {

@@ -93,6 +93,11 @@ __device__ __forceinline__ void reduce_scatter(float (&v)[KT], int lane) {
 
 __device__ __forceinline__ const float* fptr(const void* p) { return static_cast<const float*>(p); }
 
+// A row's chunks are processed one after another, so without help each chunk waits a full DRAM
+// round trip for its loads; asking L2 for the data kAhead chunks early turns that into an L2 hit.
+constexpr int kAhead = 4;
+__device__ __forceinline__ void prefetch_l2(const float* q) { asm volatile("prefetch.global.L2 [%0];" ::"l"(q)); }
+
 // Forward in KT-step chunks, or (kCheckpoint) the backward's checkpoint pass: no output, the state
 // entering chunk c >= 1 goes to states[((b * dim + d) * (n_chunks - 1) + c - 1) * N + n].
 template <int W, int S, int KT, bool kCheckpoint>
@@ -139,6 +144,18 @@ __global__ void __launch_bounds__(kScanThreads, 3)
         for (int s = 0; s < S; ++s)
           if (lane + s * W < p.dstate) states[(row * (n_chunks - 1) + c - 1) * p.dstate + lane + s * W] = h[s];
       }
+    }
+    if (t0 + kAhead * KT < L) {
+      const int64_t tp = t0 + kAhead * KT;
+#pragma unroll
+      for (int s = 0; s < S; ++s) {
+        prefetch_l2(Brow[s] + tp * p.B_l_stride);
+        if constexpr (!kCheckpoint) prefetch_l2(Crow[s] + tp * p.C_l_stride);
+      }
+      const int64_t tl = tp + step_of<W, KT>(lane, 0) < L ? tp + step_of<W, KT>(lane, 0) : tp;
+      prefetch_l2(u + tl * p.u_l_stride);
+      prefetch_l2(dl + tl * p.delta_l_stride);
+      if (z && !kCheckpoint) prefetch_l2(z + tl * p.z_l_stride);
     }
     float uo[kPer];
     __syncwarp();  // the previous chunk's reads of bc are done
