@@ -60,7 +60,7 @@ MambaBlockImpl::MambaBlockImpl(int64_t d_model, const MambaConfig& cfg)
   D_ = register_parameter("D", torch::ones({d_inner_}));
 }
 
-torch::Tensor MambaBlockImpl::forward(const torch::Tensor& x) {
+torch::Tensor MambaBlockImpl::forward(const torch::Tensor& x, bool last_only) {
   TORCH_CHECK(x.dim() == 3 && x.size(2) == d_model_, "MambaBlock: input must have shape (B, L, ", d_model_, "), got ",
               x.sizes());
   const int64_t Bsz = x.size(0), L = x.size(1);
@@ -82,7 +82,8 @@ torch::Tensor MambaBlockImpl::forward(const torch::Tensor& x) {
   const torch::Tensor A = -torch::exp(A_log_);
   const torch::Tensor y = ops::selective_scan(u.transpose(1, 2), delta, A, Bm, Cm, D_, z, dt_proj->bias,
                                               /*delta_softplus=*/true);
-  return out_proj->forward(y.transpose(1, 2));
+  const torch::Tensor y_bl = y.transpose(1, 2);  // (B, L, Di), contiguous memory
+  return out_proj->forward(last_only ? y_bl.narrow(1, L - 1, 1) : y_bl);
 }
 
 MambaState MambaBlockImpl::initial_state(int64_t batch) const {

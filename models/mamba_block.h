@@ -36,8 +36,9 @@ class MambaBlockImpl : public torch::nn::Module {
   /// Throws std::invalid_argument for sizes out of range (d_state 1..256, d_conv >= 1, ...).
   MambaBlockImpl(int64_t d_model, const MambaConfig& cfg);
 
-  /// x (B, L, d_model) -> (B, L, d_model).
-  torch::Tensor forward(const torch::Tensor& x);
+  /// x (B, L, d_model) -> (B, L, d_model); with last_only, (B, 1, d_model): only the last step's
+  /// output goes through out_proj (the scan still runs over all L), for encoders that read only it.
+  torch::Tensor forward(const torch::Tensor& x, bool last_only = false);
 
   /// Zero state for a batch of `batch` sequences.
   MambaState initial_state(int64_t batch) const;

@@ -25,11 +25,15 @@ MambaEncoderImpl::MambaEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_
 
 torch::Tensor MambaEncoderImpl::encode(const torch::Tensor& emb) {
   torch::Tensor x;
+  // The latent is the last step, so the last block projects only that step (causality makes the
+  // result identical to projecting all steps and selecting).
   if (blocks_.size() == 1) {
-    x = blocks_[0]->forward(emb);
+    x = blocks_[0]->forward(emb, /*last_only=*/true);
   } else {
     x = emb;
-    for (size_t i = 0; i < blocks_.size(); ++i) x = x + blocks_[i]->forward(norms_[i]->forward(x));
+    for (size_t i = 0; i + 1 < blocks_.size(); ++i) x = x + blocks_[i]->forward(norms_[i]->forward(x));
+    const size_t k = blocks_.size() - 1;
+    x = x.narrow(1, x.size(1) - 1, 1) + blocks_[k]->forward(norms_[k]->forward(x), /*last_only=*/true);
     // RMSNorm is per token, so normalising only the last step gives the same latent.
     return norm_f_->forward(x.select(1, x.size(1) - 1));
   }

@@ -111,3 +111,13 @@ TEST_CASE("MambaEncoder: multi-layer pre-norm stack gives (B, d_model) and resca
   const double bound = 1.0 / std::sqrt(64.0) / std::sqrt(3.0);
   CHECK(enc.blocks()[0]->out_proj->weight.abs().max().item<double>() <= bound);
 }
+
+TEST_CASE("MambaBlock: last_only gives the full forward's last step", "[models][mamba_block]") {
+  torch::manual_seed(6);
+  MambaBlock block(32, small_config());
+  const torch::Tensor x = torch::randn({3, 7, 32});
+  const torch::Tensor full = block->forward(x);
+  const torch::Tensor last = block->forward(x, /*last_only=*/true);
+  CHECK(last.sizes() == torch::IntArrayRef({3, 1, 32}));
+  CHECK(mdqn::testing::mismatch(last.select(1, 0), full.select(1, 6), 1e-6, 1e-6) == "");
+}
