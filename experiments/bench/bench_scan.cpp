@@ -127,6 +127,7 @@ std::pair<BenchRow, BenchRow> encoder_rows(const std::string& kind, int repeats)
 }  // namespace
 
 std::vector<BenchReport> bench_scan(const BenchOptions& o) {
+  if (o.device == "cuda") return bench_scan_cuda(o);
   BenchReport r;
   r.title = "Selective scan (CPU float32): fused op vs composed-op reference; Mamba vs LSTM encoder";
   r.notes.push_back(set_allocator());
