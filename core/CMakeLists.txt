@@ -1,5 +1,6 @@
 # mdqn_core: config loading (yaml-cpp), logging (spdlog), progress; later the agent and trainer.
 add_library(mdqn_core
+  allocator.cpp
   config_error.cpp
   config_reader.cpp
   config_yaml_models.cpp

@@ -14,9 +14,9 @@ add_library(mdqn_experiments
   bench/bench_report.cpp
   bench/benchmarks.cpp
   bench/bench_blas.cpp
+  bench/bench_train.cpp
   bench/bench_scan.cpp
   bench/bench_env.cpp
-  bench/bench_scan_cuda.cpp
   bench/bench_scan_cuda.cpp
   bench/bench_replay.cpp
   cli/cmd_table.cpp
@@ -31,7 +31,8 @@ add_library(mdqn_experiments
 )
 add_library(mdqn::experiments ALIAS mdqn_experiments)
 target_include_directories(mdqn_experiments PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(mdqn_experiments PRIVATE MDQN_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(mdqn_experiments PRIVATE MDQN_VERSION="${PROJECT_VERSION}"
+  MDQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # to find scripts/bench/ next to the sources
 target_link_libraries(mdqn_experiments PUBLIC mdqn::core CLI11::CLI11 box2d::box2d)
 if(MDQN_HAVE_OPENCV)
   target_link_libraries(mdqn_experiments PRIVATE ${OpenCV_LIBS})

@@ -12,6 +12,7 @@ debian_packages=(
   libopencv-dev
   python3-venv python3-dev
   pybind11-dev   # embedded-Python ALE backend of envs/atari (ale-py from the venv)
+  python3-torch  # scripts/check_export.py: exported policies load with stock torch.jit.load (1.13, as libtorch-dev)
 )
 
 sudo_cmd=()

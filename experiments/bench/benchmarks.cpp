@@ -10,6 +10,8 @@ const std::vector<Benchmark>& benchmarks() {
       {"env", "env steps/s with a random policy, and the ratio to the upstream Python env", bench_env},
       {"scan-cuda", "fused CUDA selective scan vs the composed-op reference on the GPU (skips without one)",
        bench_scan_cuda},
+      {"replay", "replay add+sample(64)+update cycle time and resident bytes vs the two-copies scheme", bench_replay},
+      {"train", "DQN updates/s and env steps/s per encoder (--vs-python: ratio to the PyTorch reference)", bench_train},
   };
   return all;
 }

@@ -24,5 +24,9 @@ std::vector<BenchReport> bench_scan(const BenchOptions& o);
 std::vector<BenchReport> bench_env(const BenchOptions& o);
 /// Fused CUDA selective scan vs the composed-op reference on the GPU; experiments/bench/bench_scan_cuda.cpp.
 std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o);
+/// Replay add+sample+update cycle time and resident bytes vs the two-copies scheme; experiments/bench/bench_replay.cpp.
+std::vector<BenchReport> bench_replay(const BenchOptions& o);
+/// DQN updates/s and env steps/s per encoder, vs the Python reference; experiments/bench/bench_train.cpp.
+std::vector<BenchReport> bench_train(const BenchOptions& o);
 
 }  // namespace mdqn::experiments

@@ -1,5 +1,6 @@
 #include <iostream>
 
+#include "core/allocator.h"
 #include "core/config_error.h"
 #include "core/logging.h"
 #include "experiments/cli/commands.h"
@@ -7,6 +8,7 @@
 namespace mdqn::experiments {
 
 int run_cli(int argc, char** argv) {
+  core::tune_allocator();
   CLI::App app{"mdqn: deep Q-learning with sequence encoders (Mamba, LSTM, Transformer, DQN) in C++/LibTorch.\n"
                "Reproduces 'Latent Mamba-DQN' (Ryu, Sohn, Kim, Appl. Sci. 2025). See README.md and docs/."};
   app.require_subcommand(1);

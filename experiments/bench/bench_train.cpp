@@ -1,0 +1,171 @@
+// `mdqn bench train`: DQN updates per second (batch 64, T 8, the highway preset network) for each
+// encoder, and end-to-end env steps per second with one update per step; with --vs-python, the
+// same update in plain PyTorch (scripts/bench/python_reference_update.py) in the same invocation.
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "core/allocator.h"
+#include "core/learner.h"
+#include "core/sequence_window.h"
+#include "envs/registry.h"
+#include "experiments/bench/benchmarks.h"
+
+namespace mdqn::experiments {
+
+namespace {
+
+struct Setup {
+  core::ExperimentConfig cfg;
+  std::unique_ptr<envs::Env> env;
+  std::unique_ptr<core::Learner> learner;
+  std::unique_ptr<replay::ReplayBuffer> buffer;
+  core::SequenceWindow window{1, 1};
+};
+
+std::unique_ptr<Setup> make_setup(const std::string& env_id, const std::string& model) {
+  auto s = std::make_unique<Setup>();
+  s->cfg.env.id = env_id;
+  s->cfg.model.encoder = model;  // every other field: the highway preset defaults
+  s->env = envs::make(env_id);
+  const auto shape = s->env->observation_shape();
+  const int64_t A = s->env->num_actions();
+  const int64_t T = s->cfg.agent.sequence_length;
+  torch::manual_seed(0);
+  models::QNetwork online(s->cfg.model, shape, A, T), target(s->cfg.model, shape, A, T);
+  models::copy_parameters(*online, *target);
+  s->learner = std::make_unique<core::Learner>(s->cfg.agent, online, target, torch::kCPU);
+  s->buffer = std::make_unique<replay::ReplayBuffer>(s->cfg.replay, shape, T, s->cfg.agent.gamma, 0);
+  int64_t n = 1;
+  for (int64_t d : shape) n *= d;
+  s->window = core::SequenceWindow(n, T);
+  // 2000 random-policy transitions of the real env, so batches hold real sequences.
+  std::mt19937_64 rng(0);
+  std::uniform_int_distribution<int64_t> act(0, A - 1);
+  uint64_t episode = 0;
+  auto obs = s->env->reset(episode++);
+  s->buffer->begin_episode(obs);
+  s->window.reset(obs);
+  for (int i = 0; i < 2000; ++i) {
+    const auto a = act(rng);
+    const auto r = s->env->step(a);
+    s->buffer->add(a, r.reward, r.observation, r.terminated, r.truncated);
+    if (r.terminated || r.truncated) {
+      obs = s->env->reset(episode++);
+      s->buffer->begin_episode(obs);
+      s->window.reset(obs);
+    } else {
+      s->window.push(r.observation);
+    }
+  }
+  return s;
+}
+
+double rate(int64_t n, const std::function<void()>& fn) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int64_t i = 0; i < n; ++i) fn();
+  return static_cast<double>(n) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+BenchRow rate_row(const std::string& name, int repeats, int64_t n, const std::function<void()>& fn) {
+  for (int i = 0; i < 5; ++i) fn();
+  std::vector<double> r;
+  for (int i = 0; i < repeats; ++i) r.push_back(rate(n, fn));
+  return {name, median(r), *std::min_element(r.begin(), r.end()), *std::max_element(r.begin(), r.end()), "/s", repeats};
+}
+
+/// Runs the Python reference; returns its median updates/s, or a negative value with `why` set.
+double python_updates_per_s(const std::string& model, int updates, int repeats, std::string& why) {
+  const char* py = std::getenv("MDQN_PYTHON");
+  const std::string python = py ? py : "/usr/bin/python3";
+  std::ostringstream cmd;
+  cmd << core::allocator_env() << " " << python << " " << MDQN_SOURCE_DIR
+      << "/scripts/bench/python_reference_update.py --model " << model << " --updates " << updates << " --repeats "
+      << repeats << " 2>&1";
+  FILE* p = popen(cmd.str().c_str(), "r");
+  if (!p) {
+    why = "cannot start " + python;
+    return -1;
+  }
+  std::string out;
+  std::array<char, 512> buf{};
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int rc = pclose(p);
+  const auto k = out.find("\"updates_per_s\": ");
+  if (rc != 0 || k == std::string::npos) {
+    why = "Python reference failed (needs Debian's python3-torch): " + out.substr(0, 300);
+    return -1;
+  }
+  return std::stod(out.substr(k + 17));
+}
+
+}  // namespace
+
+std::vector<BenchReport> bench_train(const BenchOptions& o) {
+  const std::string env_id = o.env.empty() ? "highway-fast-v0" : o.env;
+  std::vector<std::string> models = {"dqn", "lstm", "transformer", "mamba"};
+  if (!o.model.empty()) models = {o.model};
+  BenchReport r;
+  r.title = "DQN training throughput on " + env_id + " (batch 64, T 8, highway preset network, 1 thread)";
+  r.notes.push_back("allocator: " + core::tune_allocator() + " (the Python reference gets the same via MALLOC_*_)");
+  r.notes.push_back("update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW");
+  torch::set_num_threads(1);
+  const int repeats = o.quick ? 3 : std::max(3, o.repeats / 4);
+  for (const auto& m : models) {
+    auto s = make_setup(env_id, m);
+    const int64_t n = o.quick ? 10 : (m == "mamba" || m == "transformer" ? 40 : 100);
+    replay::Batch fixed = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
+    BenchRow upd = rate_row(m + ": updates/s (fixed batch)", repeats, n, [&] { s->learner->update(fixed); });
+    r.rows.push_back(upd);
+    r.rows.push_back(rate_row(m + ": sample+update+priorities/s", repeats, n, [&] {
+      replay::Batch b = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
+      auto u = s->learner->update(b);
+      s->buffer->update_priorities(b.indices, u.abs_td);
+    }));
+    // End to end: greedy action on the window, env step, replay add, one update per step.
+    const auto shape = s->env->observation_shape();
+    uint64_t episode = 1000;
+    r.rows.push_back(rate_row(m + ": env steps/s with 1 update/step", repeats, n, [&] {
+      std::vector<int64_t> sh{1, s->window.length()};
+      sh.insert(sh.end(), shape.begin(), shape.end());
+      int64_t a;
+      {
+        torch::InferenceMode guard;
+        auto t = torch::from_blob(const_cast<float*>(s->window.data().data()), sh, torch::kFloat32);
+        a = s->learner->online()->forward(t).argmax(1).item<int64_t>();
+      }
+      const auto st = s->env->step(a);
+      s->buffer->add(a, st.reward, st.observation, st.terminated, st.truncated);
+      if (st.terminated || st.truncated) {
+        const auto obs = s->env->reset(episode++);
+        s->buffer->begin_episode(obs);
+        s->window.reset(obs);
+      } else {
+        s->window.push(st.observation);
+      }
+      replay::Batch b = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
+      auto u = s->learner->update(b);
+      s->buffer->update_priorities(b.indices, u.abs_td);
+    }));
+    if (o.vs_python) {
+      std::string why;
+      const double py = python_updates_per_s(m, static_cast<int>(o.quick ? 5 : (m == "mamba" ? 20 : n)), repeats, why);
+      if (py > 0) {
+        r.rows.push_back({m + ": Python reference updates/s", py, py, py, "/s", repeats});
+        const double target = m == "mamba" ? 5.0 : 3.0;
+        const double ratio = upd.median / py;
+        std::ostringstream t;
+        t << ">= " << target << "x";
+        r.ratios.push_back({m + ": mdqn / Python updates/s", ratio, t.str(), ratio >= target});
+      } else {
+        r.notes.push_back(m + ": " + why);
+      }
+    }
+  }
+  return {r};
+}
+
+}  // namespace mdqn::experiments
