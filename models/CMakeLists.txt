@@ -3,6 +3,8 @@ add_library(mdqn_models
   build_info.cpp
   embedding.cpp
   encoder.cpp
+  export/policy_export.cpp
+  export/torchscript_source.cpp
   mamba_block.cpp
   mamba_encoder.cpp
   q_head.cpp
