@@ -158,18 +158,28 @@ void ReplayBuffer::add_frame(int64_t action, double reward, const std::vector<ui
 int64_t ReplayBuffer::size() const { return sampler_->size(); }
 
 Batch ReplayBuffer::assemble(const int64_t* slots, const float* weights, int64_t n, const torch::Device& device) const {
-  std::vector<int64_t> shape = {n, sequence_length_};
+  // Three allocations per batch (not six): s_t and s_{t+k} share one block, the float columns another.
+  std::vector<int64_t> shape = {2, n, sequence_length_};
   shape.insert(shape.end(), obs_shape_.begin(), obs_shape_.end());
-  auto opts = torch::TensorOptions().dtype(uint8_ ? torch::kUInt8 : torch::kFloat32);
-  if (device.is_cuda()) opts = opts.pinned_memory(true);
-  auto fopts = torch::TensorOptions().dtype(torch::kFloat32).pinned_memory(device.is_cuda());
+  const bool pin = device.is_cuda();
+  // Reuse the previous batch's blocks when nobody holds them any more: a fresh multi-megabyte
+  // allocation per batch costs page faults and kernel zeroing comparable to the copies themselves.
+  auto block = [&](torch::Tensor& cache, torch::IntArrayRef sizes, torch::ScalarType dtype) {
+    // Both counts: `actions` is handed out as the cached tensor itself, the others as views of it.
+    const bool free = cache.defined() && cache.use_count() == 1 && cache.storage().use_count() == 1;
+    if (!free || cache.sizes() != sizes || cache.is_pinned() != pin)
+      cache = torch::empty(sizes, torch::TensorOptions().dtype(dtype).pinned_memory(pin));
+    return cache;
+  };
+  const torch::Tensor pair = block(pair_cache_, shape, uint8_ ? torch::kUInt8 : torch::kFloat32);
+  const torch::Tensor columns = block(columns_cache_, {3, n}, torch::kFloat32);
   Batch b;
-  b.obs = torch::empty(shape, opts);
-  b.next_obs = torch::empty(shape, opts);
-  b.actions = torch::empty({n}, torch::TensorOptions().dtype(torch::kInt64).pinned_memory(device.is_cuda()));
-  b.rewards = torch::empty({n}, fopts);
-  b.bootstrap = torch::empty({n}, fopts);
-  b.weights = torch::empty({n}, fopts);
+  b.obs = pair[0];
+  b.next_obs = pair[1];
+  b.actions = block(actions_cache_, {n}, torch::kInt64);
+  b.rewards = columns[0];
+  b.bootstrap = columns[1];
+  b.weights = columns[2];
   const int64_t seq_bytes = sequence_length_ * obs_elems_ * elem_bytes_;
   auto* obs = static_cast<uint8_t*>(b.obs.data_ptr());
   auto* next = static_cast<uint8_t*>(b.next_obs.data_ptr());
@@ -188,8 +198,14 @@ Batch ReplayBuffer::assemble(const int64_t* slots, const float* weights, int64_t
     w[i] = weights ? weights[i] : 1.f;
   }
   if (device.is_cuda()) {
-    for (torch::Tensor* t : {&b.obs, &b.next_obs, &b.actions, &b.rewards, &b.bootstrap, &b.weights})
-      *t = t->to(device, /*non_blocking=*/true);
+    const torch::Tensor pair_dev = pair.to(device, /*non_blocking=*/true);
+    const torch::Tensor columns_dev = columns.to(device, /*non_blocking=*/true);
+    b.obs = pair_dev[0];
+    b.next_obs = pair_dev[1];
+    b.rewards = columns_dev[0];
+    b.bootstrap = columns_dev[1];
+    b.weights = columns_dev[2];
+    b.actions = b.actions.to(device, /*non_blocking=*/true);
   }
   return b;
 }

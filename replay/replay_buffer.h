@@ -110,6 +110,8 @@ class ReplayBuffer {
   Rng rng_;
   std::vector<uint8_t> convert_;     // float -> uint8 scratch, reused
   std::vector<float> weight_scratch_;
+  // Batch blocks of the last assemble(), reused once the caller has dropped that batch.
+  mutable torch::Tensor pair_cache_, columns_cache_, actions_cache_;
 };
 
 /// beta annealed linearly from beta0 at step 0 to 1 at total_steps (then held at 1).

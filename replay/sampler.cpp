@@ -61,18 +61,15 @@ void PrioritizedSampler::clear(int64_t slot) { set_leaf(slot, 0.0); }
 
 void PrioritizedSampler::sample(int64_t k, double beta, Rng& rng, int64_t* slots, float* weights) {
   tree_.sample_stratified(k, rng, slots);
-  const double total = tree_.total();
-  const double n = static_cast<double>(count_);
-  // The largest weight belongs to the smallest priority: of the batch, or of the whole memory.
+  // w_i / w_max = (P(i) / P_min)^-beta: the size N and the total cancel. The largest weight belongs
+  // to the smallest priority, of the batch or (global_max) of the whole memory.
   double min_leaf = std::numeric_limits<double>::infinity();
   if (min_) {
     min_leaf = min_->min();
   } else {
     for (int64_t j = 0; j < k; ++j) min_leaf = std::min(min_leaf, tree_.get(slots[j]));
   }
-  const double max_w = std::pow(n * min_leaf / total, -beta);
-  for (int64_t j = 0; j < k; ++j)
-    weights[j] = static_cast<float>(std::pow(n * tree_.get(slots[j]) / total, -beta) / max_w);
+  for (int64_t j = 0; j < k; ++j) weights[j] = static_cast<float>(std::pow(tree_.get(slots[j]) / min_leaf, -beta));
 }
 
 void PrioritizedSampler::update(const std::vector<int64_t>& slots, const std::vector<double>& abs_td) {

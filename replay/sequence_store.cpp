@@ -142,14 +142,27 @@ void SequenceStore::write_sequence(int64_t slot, bool next, uint8_t* dst) const 
     for (int64_t p = 0; p < T; ++p) std::memcpy(dst + p * ob, src, ob);
     return;
   }
-  for (int64_t p = 0; p < T; ++p) {
-    const int64_t i = j - (T - 1) + p;
-    if (i < 0 && opt_.padding == Padding::kZero) {
-      std::memset(dst + p * ob, 0, ob);
-    } else {
-      std::memcpy(dst + p * ob, obs_ptr(episode_start, serial, std::max<int64_t>(i, 0)), ob);
-    }
+  // Positions 0..pad-1 precede o_0; o_0 itself comes from the first-observation ring; o_1..o_j are
+  // consecutive ring slots, copied as one or two runs (a modulo per observation would dominate).
+  const int64_t pad = std::max<int64_t>(0, T - 1 - j);
+  int64_t p = 0;
+  if (pad > 0 && opt_.padding == Padding::kZero) {
+    std::memset(dst, 0, pad * ob);
+    p = pad;
   }
+  const uint8_t* first = obs_ptr(episode_start, serial, 0);
+  for (; p <= pad && p < T; ++p) {
+    if (p == pad && j - (T - 1) + p > 0) break;  // window starts after o_0
+    std::memcpy(dst + p * ob, first, ob);
+  }
+  if (p >= T) return;
+  const int64_t lo = j - (T - 1) + p;  // first observation index >= 1 still to copy
+  int64_t count = T - p;
+  int64_t ring = (episode_start + lo - 1) % ring_slots_;
+  const int64_t run = std::min(count, ring_slots_ - ring);
+  std::memcpy(dst + p * ob, &obs_ring_[ring * ob], run * ob);
+  count -= run;
+  if (count > 0) std::memcpy(dst + (p + run) * ob, obs_ring_.data(), count * ob);
 }
 
 size_t SequenceStore::resident_bytes() const {

@@ -1,8 +1,11 @@
 // `mdqn bench replay`: add + sample(64) + update_priorities cycles of the full-state-sequence buffer at
 // capacity 100 000, for 25-dim float vectors (T = 8, highway) and 84x84 uint8 frames (T = 4, Pong),
 // and its resident bytes against the authors' two-copies scheme.
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <ctime>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +23,33 @@ struct ReplayCase {
   int64_t episode_len;  // of the synthetic stream used to fill the buffer
   std::string sampler;
 };
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Runs `block` (which performs `calls` operations) `reps` times after one warm-up; returns rows in
+// microseconds per operation, by wall clock and by this thread's CPU time. On a shared, loaded
+// machine the CPU-time row is the better estimate of what an idle machine would show.
+std::vector<BenchRow> time_us(const std::string& name, int reps, int64_t calls, const std::function<void()>& block) {
+  block();
+  std::vector<double> wall, cpu;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_seconds();
+    block();
+    cpu.push_back((thread_cpu_seconds() - c0) * 1e6 / static_cast<double>(calls));
+    wall.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
+                   static_cast<double>(calls));
+  }
+  auto row = [&](const std::string& label, const std::vector<double>& v) {
+    return BenchRow{name + " [" + label + "]", median(v), *std::min_element(v.begin(), v.end()),
+                    *std::max_element(v.begin(), v.end()), "us", reps};
+  };
+  return {row("wall", wall), row("thread CPU", cpu)};
+}
 
 // A small pool of distinct observations, cycled, so the stream costs nothing to generate.
 struct Pool {
@@ -82,21 +112,12 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
     b.update_priorities(s.indices, td);
   };
   const int reps = o.quick ? 3 : std::max(5, o.repeats / 2);
-  BenchRow row = time_ms("add + sample(64) + update_priorities", reps, 1, [&] {
+  const auto cycle_rows = time_us("add + sample(64) + update_priorities", reps, cycles, [&] {
     for (int64_t k = 0; k < cycles; ++k) cycle();
   });
-  const double per = 1000.0 / static_cast<double>(cycles);  // ms per block -> us per cycle
-  row.median *= per;
-  row.min *= per;
-  row.max *= per;
-  row.unit = "us/cycle";
-  BenchRow sample_row = time_ms("sample(64) alone", reps, 1, [&] {
+  const auto sample_rows = time_us("sample(64) alone", reps, cycles, [&] {
     for (int64_t k = 0; k < cycles; ++k) (void)b.sample(batch, 0.5);
   });
-  sample_row.median *= per;
-  sample_row.min *= per;
-  sample_row.max *= per;
-  sample_row.unit = "us/call";
 
   BenchReport r;
   r.title = "replay: " + c.name + " (" + c.sampler + ", capacity " + std::to_string(cfg.capacity) + ", T=" +
@@ -104,8 +125,7 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
   r.notes.push_back("synthetic stream: episodes of " + std::to_string(c.episode_len) + " steps; filled in " +
                     std::to_string(fill_s).substr(0, 5) + " s");
   r.notes.push_back("cycles per repeat: " + std::to_string(cycles) + "; sampled rows assembled on the CPU");
-  r.rows.push_back(row);
-  r.rows.push_back(sample_row);
+  for (const auto& rows : {cycle_rows, sample_rows}) r.rows.insert(r.rows.end(), rows.begin(), rows.end());
   const double mb = 1.0 / (1024.0 * 1024.0);
   const double resident = static_cast<double>(b.resident_bytes());
   const double once = static_cast<double>(cfg.capacity) * static_cast<double>(obs_bytes);
@@ -113,7 +133,10 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
   r.rows.push_back({"resident bytes (storage + metadata + trees)", resident * mb, resident * mb, resident * mb, "MiB", 1});
   r.rows.push_back({"N x obs_bytes", once * mb, once * mb, once * mb, "MiB", 1});
   r.rows.push_back({"naive two-copies scheme (2 T obs per transition)", naive * mb, naive * mb, naive * mb, "MiB", 1});
-  if (!c.frames) r.ratios.push_back({"cycle time in us", row.median, "< 50", row.median < 50.0});
+  if (!c.frames) {
+    r.ratios.push_back({"cycle us (wall)", cycle_rows[0].median, "< 50", cycle_rows[0].median < 50.0});
+    r.ratios.push_back({"cycle us (thread CPU)", cycle_rows[1].median, "< 50", cycle_rows[1].median < 50.0});
+  }
   r.ratios.push_back({"resident / (N x obs_bytes)", resident / once, "<= 1.1", resident / once <= 1.1});
   r.ratios.push_back({"naive / resident", naive / resident, "", true});
   return r;

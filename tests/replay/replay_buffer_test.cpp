@@ -226,3 +226,21 @@ TEST_CASE("ReplayBuffer: bad input gets errors naming the argument", "[replay][b
   b.add(0, 1.0, ob(9), true, false);
   CHECK_THROWS_WITH(b.add(0, 1.0, ob(10), false, false), Catch::Contains("episode ended"));
 }
+
+TEST_CASE("ReplayBuffer: a batch still held is never overwritten by the next sample", "[replay][buffer]") {
+  ReplayConfig cfg;
+  cfg.capacity = 40;
+  ReplayBuffer b(cfg, {2}, 3, 0.9, 4);
+  b.begin_episode(ob(0));
+  for (int i = 1; i <= 40; ++i) b.add(i % 2, double(i), ob(float(i)), false, false);
+  const Batch held = b.sample(16, 0.5);
+  const torch::Tensor obs_copy = held.obs.clone(), w_copy = held.weights.clone(), a_copy = held.actions.clone();
+  const void* held_ptr = held.obs.data_ptr();
+  for (int k = 0; k < 5; ++k) {
+    const Batch other = b.sample(16, 0.5);
+    CHECK(other.obs.data_ptr() != held_ptr);
+  }
+  CHECK(torch::equal(held.obs, obs_copy));
+  CHECK(torch::equal(held.weights, w_copy));
+  CHECK(torch::equal(held.actions, a_copy));
+}
