@@ -33,7 +33,7 @@ void check_choice(const std::string& key, const std::string& v, std::initializer
 }
 
 SequenceStore::Options store_options(const ReplayConfig& c, const std::vector<int64_t>& shape, int64_t T,
-                                      double gamma) {
+                                     double gamma) {
   if (c.capacity < 1) bad("cfg.capacity", ">= 1", std::to_string(c.capacity));
   if (T < 1) bad("sequence_length", ">= 1", std::to_string(T));
   if (shape.empty()) bad("obs_shape", "non-empty", "[]");
@@ -44,7 +44,8 @@ SequenceStore::Options store_options(const ReplayConfig& c, const std::vector<in
   }
   if (!(gamma >= 0.0 && gamma <= 1.0)) bad("gamma", "in [0, 1]", std::to_string(gamma));
   if (c.n_step < 1 || c.n_step > 32767) bad("cfg.n_step", "in [1, 32767]", std::to_string(c.n_step));
-  if (c.n_step > c.capacity) bad("cfg.n_step", "<= capacity (" + std::to_string(c.capacity) + ")", std::to_string(c.n_step));
+  if (c.n_step > c.capacity)
+    bad("cfg.n_step", "<= capacity (" + std::to_string(c.capacity) + ")", std::to_string(c.n_step));
   check_choice("sampler", c.sampler, {"prioritized", "uniform"});
   check_choice("storage", c.storage, {"sequence", "last_state"});
   check_choice("padding", c.padding, {"repeat", "zero"});
@@ -52,7 +53,8 @@ SequenceStore::Options store_options(const ReplayConfig& c, const std::vector<in
   check_choice("obs_dtype", c.obs_dtype, {"float32", "uint8"});
   if (!(c.alpha >= 0.0 && c.alpha <= 1.0)) bad("cfg.alpha", "in [0, 1]", std::to_string(c.alpha));
   if (!(c.beta0 >= 0.0 && c.beta0 <= 1.0)) bad("cfg.beta0", "in [0, 1]", std::to_string(c.beta0));
-  if (!(c.priority_eps > 0.0 && std::isfinite(c.priority_eps))) bad("cfg.priority_eps", "> 0", std::to_string(c.priority_eps));
+  if (!(c.priority_eps > 0.0 && std::isfinite(c.priority_eps)))
+    bad("cfg.priority_eps", "> 0", std::to_string(c.priority_eps));
   SequenceStore::Options o;
   o.capacity = c.capacity;
   o.obs_bytes = elems * (c.obs_dtype == "uint8" ? 1 : 4);
@@ -106,8 +108,9 @@ const uint8_t* ReplayBuffer::to_storage(const std::vector<float>& obs, const cha
   for (size_t i = 0; i < obs.size(); ++i) {
     const float v = obs[i];
     if (!(v >= 0.f && v <= 255.f))
-      throw std::invalid_argument(std::string("ReplayBuffer::") + who + ": uint8 storage needs values in [0, 255], got " +
-                                  std::to_string(v) + " at element " + std::to_string(i));
+      throw std::invalid_argument(std::string("ReplayBuffer::") + who +
+                                  ": uint8 storage needs values in [0, 255], got " + std::to_string(v) +
+                                  " at element " + std::to_string(i));
     convert_[i] = static_cast<uint8_t>(std::lround(v));
   }
   return convert_.data();
@@ -126,7 +129,9 @@ void ReplayBuffer::begin_episode(const std::vector<float>& first_obs) {
 }
 
 void ReplayBuffer::begin_episode_frame(const std::vector<uint8_t>& first_frame) {
-  if (!uint8_) throw std::invalid_argument("ReplayBuffer::begin_episode_frame: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
+  if (!uint8_)
+    throw std::invalid_argument(
+        "ReplayBuffer::begin_episode_frame: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
   check_size(first_frame.size(), "begin_episode");
   apply(store_.begin_episode(first_frame.data()));
 }
@@ -143,9 +148,10 @@ void ReplayBuffer::add(int64_t action, double reward, const std::vector<float>& 
   apply(store_.add(action, reward, data, terminated, truncated, &slot));
 }
 
-void ReplayBuffer::add_frame(int64_t action, double reward, const std::vector<uint8_t>& next_frame,
-                             bool terminated, bool truncated) {
-  if (!uint8_) throw std::invalid_argument("ReplayBuffer::add_frame: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
+void ReplayBuffer::add_frame(int64_t action, double reward, const std::vector<uint8_t>& next_frame, bool terminated,
+                             bool truncated) {
+  if (!uint8_)
+    throw std::invalid_argument("ReplayBuffer::add_frame: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
   if (action < 0 || action > INT32_MAX) bad("add: action", "in [0, 2^31)", std::to_string(action));
   if (!std::isfinite(reward)) bad("add: reward", "finite", std::to_string(reward));
   check_size(next_frame.size(), "add");
@@ -225,7 +231,8 @@ Batch ReplayBuffer::sample(int64_t batch_size, double beta, const torch::Device&
 Batch ReplayBuffer::gather(const std::vector<int64_t>& indices, const torch::Device& device) const {
   if (indices.empty()) bad("gather: indices", "non-empty", "an empty list");
   for (int64_t s : indices)
-    if (!store_.ready(s)) bad("gather: index", "a sampleable slot in [0, " + std::to_string(cfg_.capacity) + ")", std::to_string(s));
+    if (!store_.ready(s))
+      bad("gather: index", "a sampleable slot in [0, " + std::to_string(cfg_.capacity) + ")", std::to_string(s));
   return assemble(indices.data(), nullptr, static_cast<int64_t>(indices.size()), device);
 }
 

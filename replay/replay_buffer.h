@@ -17,14 +17,14 @@ namespace mdqn::replay {
 
 /// One minibatch. B = batch size, T = sequence length.
 struct Batch {
-  torch::Tensor obs;        ///< (B, T, *obs_shape) float32 (uint8 for frame storage): s_t
-  torch::Tensor next_obs;   ///< (B, T, *obs_shape): s_{t+k}, k = n-step length (k < n at episode ends)
-  torch::Tensor actions;    ///< (B) int64: a_t
-  torch::Tensor rewards;    ///< (B) float32: sum_{i<k} gamma^i r_{t+i}
+  torch::Tensor obs;       ///< (B, T, *obs_shape) float32 (uint8 for frame storage): s_t
+  torch::Tensor next_obs;  ///< (B, T, *obs_shape): s_{t+k}, k = n-step length (k < n at episode ends)
+  torch::Tensor actions;   ///< (B) int64: a_t
+  torch::Tensor rewards;   ///< (B) float32: sum_{i<k} gamma^i r_{t+i}
   /// (B) float32: gamma^k if the target bootstraps from s_{t+k}; 0 if terminated, or truncated
   /// with bootstrap_truncated == false.
   torch::Tensor bootstrap;
-  torch::Tensor weights;    ///< (B) float32 IS weights in (0, 1] (all 1 for the uniform sampler)
+  torch::Tensor weights;         ///< (B) float32 IS weights in (0, 1] (all 1 for the uniform sampler)
   std::vector<int64_t> indices;  ///< slot of each row, for update_priorities
 };
 
@@ -108,7 +108,7 @@ class ReplayBuffer {
   SequenceStore store_;
   std::unique_ptr<Sampler> sampler_;
   Rng rng_;
-  std::vector<uint8_t> convert_;     // float -> uint8 scratch, reused
+  std::vector<uint8_t> convert_;  // float -> uint8 scratch, reused
   std::vector<float> weight_scratch_;
   // Batch blocks of the last assemble(), reused once the caller has dropped that batch.
   mutable torch::Tensor pair_cache_, columns_cache_, actions_cache_;

@@ -92,7 +92,8 @@ void PrioritizedSampler::load(BinaryReader& r) {
   const double max_p = r.pod<double>("max priority");
   const auto leaves = r.vec<double>("priorities", tree_.capacity());
   for (double v : leaves)
-    if (!std::isfinite(v) || v < 0.0) throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt priorities");
+    if (!std::isfinite(v) || v < 0.0)
+      throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt priorities");
   for (int64_t i = 0; i < tree_.capacity(); ++i) set_leaf(i, leaves[i]);
   max_priority_ = max_p;
 }

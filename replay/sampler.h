@@ -52,10 +52,10 @@ class UniformSampler final : public Sampler {
 };
 
 struct PrioritizedOptions {
-  double alpha = 0.6;         ///< P(i) ~ p_i^alpha
-  double eps = 1e-6;          ///< p = |delta| + eps
-  bool clip_td = false;       ///< |delta| clipped at 1 before use
-  bool global_max = false;    ///< normalise weights by the largest possible weight (min tree)
+  double alpha = 0.6;       ///< P(i) ~ p_i^alpha
+  double eps = 1e-6;        ///< p = |delta| + eps
+  bool clip_td = false;     ///< |delta| clipped at 1 before use
+  bool global_max = false;  ///< normalise weights by the largest possible weight (min tree)
 };
 
 /// Proportional PER: leaves hold p^alpha with p = (clip? min(|delta|, 1) : |delta|) + eps. New

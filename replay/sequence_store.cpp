@@ -66,8 +66,8 @@ void SequenceStore::grow_first_ring(int64_t needed) {
   first_slots_ = slots;
 }
 
-ReadyRange SequenceStore::add(int64_t action, double reward, const uint8_t* next_obs, bool terminated,
-                              bool truncated, int64_t* slot) {
+ReadyRange SequenceStore::add(int64_t action, double reward, const uint8_t* next_obs, bool terminated, bool truncated,
+                              int64_t* slot) {
   if (!open_)
     throw std::logic_error(episodes_ == 0 ? "ReplayBuffer::add: no episode started; call begin_episode(o_0) first"
                                           : "ReplayBuffer::add: the episode ended (terminated or truncated); call "
@@ -114,8 +114,10 @@ void SequenceStore::finalize(int64_t g) {
     if ((last_flags & (kTerminated | kTruncated)) || k == opt_.n_step) break;
   }
   double boot = discount;
-  if (last_flags & kTerminated) boot = 0.0;
-  else if ((last_flags & kTruncated) && !opt_.bootstrap_truncated) boot = 0.0;
+  if (last_flags & kTerminated)
+    boot = 0.0;
+  else if ((last_flags & kTruncated) && !opt_.bootstrap_truncated)
+    boot = 0.0;
   const int64_t s = g % opt_.capacity;
   return_[s] = static_cast<float>(ret);
   bootstrap_[s] = static_cast<float>(boot);

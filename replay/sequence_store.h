@@ -33,10 +33,10 @@ struct ReadyRange {
 class SequenceStore {
  public:
   struct Options {
-    int64_t capacity = 1;               ///< N transitions, >= n_step
-    int64_t obs_bytes = 1;              ///< bytes of one observation
-    int64_t sequence_length = 1;        ///< T
-    bool last_state = false;            ///< present o_t repeated T times instead of the window
+    int64_t capacity = 1;         ///< N transitions, >= n_step
+    int64_t obs_bytes = 1;        ///< bytes of one observation
+    int64_t sequence_length = 1;  ///< T
+    bool last_state = false;      ///< present o_t repeated T times instead of the window
     Padding padding = Padding::kRepeat;
     int64_t n_step = 1;
     double gamma = 0.99;
@@ -84,20 +84,20 @@ class SequenceStore {
   void grow_first_ring(int64_t needed);
 
   Options opt_;
-  int64_t window_;       // W: T, or 1 in last_state mode
-  int64_t ring_slots_;   // N + W
+  int64_t window_;      // W: T, or 1 in last_state mode
+  int64_t ring_slots_;  // N + W
   std::vector<uint8_t> obs_ring_;
   std::vector<uint8_t> first_ring_;
   int64_t first_slots_ = 0;
   // Per transition slot (struct of arrays, kept small: metadata dominates for small vectors).
   std::vector<int32_t> action_;
   std::vector<float> reward_, return_, bootstrap_;
-  std::vector<int32_t> step_;      // t: index of the transition within its episode
-  std::vector<int64_t> serial_;    // episode serial
-  std::vector<int16_t> nstep_len_; // k <= n_step
+  std::vector<int32_t> step_;       // t: index of the transition within its episode
+  std::vector<int64_t> serial_;     // episode serial
+  std::vector<int16_t> nstep_len_;  // k <= n_step
   std::vector<uint8_t> flags_;
-  int64_t added_ = 0;      // transitions ever added (G)
-  int64_t episodes_ = 0;   // episode serials handed out
+  int64_t added_ = 0;     // transitions ever added (G)
+  int64_t episodes_ = 0;  // episode serials handed out
   int64_t episode_len_ = 0;
   bool open_ = false;
 };

@@ -21,8 +21,8 @@ void check_capacity(const char* who, int64_t capacity) {
 
 void check_index(const char* who, int64_t i, int64_t capacity) {
   if (i < 0 || i >= capacity)
-    throw std::invalid_argument(std::string(who) + ": index must be in [0, " + std::to_string(capacity) +
-                                "), got " + std::to_string(i));
+    throw std::invalid_argument(std::string(who) + ": index must be in [0, " + std::to_string(capacity) + "), got " +
+                                std::to_string(i));
 }
 
 }  // namespace

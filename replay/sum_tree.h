@@ -38,8 +38,8 @@ class SumTree {
 
  private:
   int64_t capacity_;
-  int64_t base_;                // first leaf position: a power of two >= capacity
-  std::vector<double> nodes_;   // 1-based heap layout, size 2 * base_
+  int64_t base_;               // first leaf position: a power of two >= capacity
+  std::vector<double> nodes_;  // 1-based heap layout, size 2 * base_
 };
 
 /// Minimum over leaves, +inf for an empty one; used for the global-max IS-weight normalisation.

@@ -45,8 +45,12 @@ std::vector<BenchRow> time_us(const std::string& name, int reps, int64_t calls, 
                    static_cast<double>(calls));
   }
   auto row = [&](const std::string& label, const std::vector<double>& v) {
-    return BenchRow{name + " [" + label + "]", median(v), *std::min_element(v.begin(), v.end()),
-                    *std::max_element(v.begin(), v.end()), "us", reps};
+    return BenchRow{name + " [" + label + "]",
+                    median(v),
+                    *std::min_element(v.begin(), v.end()),
+                    *std::max_element(v.begin(), v.end()),
+                    "us",
+                    reps};
   };
   return {row("wall", wall), row("thread CPU", cpu)};
 }
@@ -120,8 +124,8 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
   });
 
   BenchReport r;
-  r.title = "replay: " + c.name + " (" + c.sampler + ", capacity " + std::to_string(cfg.capacity) + ", T=" +
-            std::to_string(c.T) + ", batch 64)";
+  r.title = "replay: " + c.name + " (" + c.sampler + ", capacity " + std::to_string(cfg.capacity) +
+            ", T=" + std::to_string(c.T) + ", batch 64)";
   r.notes.push_back("synthetic stream: episodes of " + std::to_string(c.episode_len) + " steps; filled in " +
                     std::to_string(fill_s).substr(0, 5) + " s");
   r.notes.push_back("cycles per repeat: " + std::to_string(cycles) + "; sampled rows assembled on the CPU");
@@ -130,7 +134,8 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
   const double resident = static_cast<double>(b.resident_bytes());
   const double once = static_cast<double>(cfg.capacity) * static_cast<double>(obs_bytes);
   const double naive = static_cast<double>(replay::naive_sequence_bytes(cfg.capacity, obs_bytes, c.T));
-  r.rows.push_back({"resident bytes (storage + metadata + trees)", resident * mb, resident * mb, resident * mb, "MiB", 1});
+  r.rows.push_back(
+      {"resident bytes (storage + metadata + trees)", resident * mb, resident * mb, resident * mb, "MiB", 1});
   r.rows.push_back({"N x obs_bytes", once * mb, once * mb, once * mb, "MiB", 1});
   r.rows.push_back({"naive two-copies scheme (2 T obs per transition)", naive * mb, naive * mb, naive * mb, "MiB", 1});
   if (!c.frames) {

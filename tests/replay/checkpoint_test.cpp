@@ -71,7 +71,8 @@ TEST_CASE("ReplayBuffer: save/restore gives identical future samples", "[replay]
   }
 }
 
-TEST_CASE("ReplayBuffer: load refuses checkpoints of another configuration or corrupt files", "[replay][checkpoint][errors]") {
+TEST_CASE("ReplayBuffer: load refuses checkpoints of another configuration or corrupt files",
+          "[replay][checkpoint][errors]") {
   mdqn::testing::TempDir dir;
   ReplayConfig cfg;
   cfg.capacity = 30;

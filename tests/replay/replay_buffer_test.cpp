@@ -77,7 +77,7 @@ TEST_CASE("ReplayBuffer: terminated never bootstraps, truncated only when config
       b.add(0, 1.0, ob(1), false, false);  // slot 0
       b.add(1, 2.0, ob(2), true, false);   // slot 1: terminated
       b.begin_episode(ob(5));
-      b.add(2, 3.0, ob(6), false, true);   // slot 2: truncated
+      b.add(2, 3.0, ob(6), false, true);  // slot 2: truncated
       const Batch batch = b.gather({0, 1, 2});
       CHECK(batch.bootstrap[0].item<float>() == Approx(0.5));
       CHECK(batch.bootstrap[1].item<float>() == 0.f);
@@ -201,13 +201,15 @@ TEST_CASE("ReplayBuffer: bad input gets errors naming the argument", "[replay][b
 
   ReplayBuffer b(cfg, {2}, 4, 0.9, 1);
   CHECK_THROWS_WITH(b.add(0, 1.0, ob(1), false, false), Catch::Contains("begin_episode"));
-  CHECK_THROWS_WITH(b.begin_episode({1.f, 2.f, 3.f}), Catch::Contains("must have 2 values") && Catch::Contains("got 3"));
+  CHECK_THROWS_WITH(b.begin_episode({1.f, 2.f, 3.f}),
+                    Catch::Contains("must have 2 values") && Catch::Contains("got 3"));
   b.begin_episode(ob(0));
   CHECK_THROWS_WITH(b.add(0, 1.0, {1.f}, false, false), Catch::Contains("must have 2 values"));
   CHECK_THROWS_WITH(b.add(-1, 1.0, ob(1), false, false), Catch::Contains("action"));
   CHECK_THROWS_WITH(b.add(0, std::nan(""), ob(1), false, false), Catch::Contains("reward"));
   for (int i = 1; i <= 3; ++i) b.add(0, 1.0, ob(float(i)), false, false);
-  CHECK_THROWS_WITH(b.sample(4, 0.4), Catch::Contains("batch_size") && Catch::Contains("(3)") && Catch::Contains("got 4"));
+  CHECK_THROWS_WITH(b.sample(4, 0.4),
+                    Catch::Contains("batch_size") && Catch::Contains("(3)") && Catch::Contains("got 4"));
   CHECK_THROWS_WITH(b.sample(0, 0.4), Catch::Contains("batch_size must be >= 1"));
   CHECK_THROWS_WITH(b.sample(2, 1.5), Catch::Contains("beta"));
   CHECK_THROWS_WITH(b.gather({7}), Catch::Contains("gather: index"));

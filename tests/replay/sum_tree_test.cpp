@@ -41,7 +41,7 @@ TEST_CASE("SumTree: capacity that is not a power of two maps prefix sums to leav
   CHECK(t.find(3.0) == 3);
   CHECK(t.find(6.2) == 5);
   CHECK(t.find(6.5) == 6);
-  CHECK(t.find(10.5) == 6);   // clamped below the total
+  CHECK(t.find(10.5) == 6);  // clamped below the total
   CHECK(t.find(1e9) == 6);
   // Zero leaves are never returned, even for queries exactly on their boundaries.
   for (double u = 0; u < 10.5; u += 0.01) {
