@@ -9,6 +9,11 @@ namespace mdqn::ops {
 /// (nn.Conv1d(C, C, K, groups = C, padding = K - 1) truncated to the first L outputs).
 /// x (B, L, C) with any strides, float32 or float64; weight (C, K); bias (C) or none, same dtype
 /// and device. Returns (B, L, C) contiguous. Differentiable in x, weight and bias; deterministic.
+/// CPU tensors use the fused kernels; other devices (CUDA) go through causal_conv1d_composed.
 torch::Tensor causal_conv1d(const torch::Tensor& x, const torch::Tensor& weight, const c10::optional<torch::Tensor>& bias);
+
+/// The same function from plain tensor ops (autograd backward), on any device.
+torch::Tensor causal_conv1d_composed(const torch::Tensor& x, const torch::Tensor& weight,
+                                     const c10::optional<torch::Tensor>& bias);
 
 }  // namespace mdqn::ops

@@ -43,3 +43,17 @@ TEST_CASE("causal_conv1d: bad shapes raise errors naming the argument", "[models
                     Contains("'weight'") && Contains("C = 6"));
   CHECK_THROWS_WITH(mdqn::ops::causal_conv1d(x, torch::randn({6, 4}), torch::randn({3})), Contains("'bias'"));
 }
+
+TEST_CASE("causal_conv1d: the composed path (used on CUDA) equals the CPU kernel", "[models][causal_conv1d]") {
+  torch::manual_seed(1);
+  const torch::Tensor x = torch::randn({3, 7, 6}, torch::kFloat64).set_requires_grad(true);
+  const torch::Tensor w = torch::randn({6, 4}, torch::kFloat64).set_requires_grad(true);
+  const torch::Tensor b = torch::randn({6}, torch::kFloat64).set_requires_grad(true);
+  const torch::Tensor fused = mdqn::ops::causal_conv1d(x, w, b);
+  const torch::Tensor composed = mdqn::ops::causal_conv1d_composed(x, w, b);
+  CHECK(mismatch(composed, fused, 1e-12, 1e-12) == "");
+  const torch::Tensor g = torch::randn_like(fused);
+  const auto gf = torch::autograd::grad({fused}, {x, w, b}, {g}, true, false, true);
+  const auto gc = torch::autograd::grad({composed}, {x, w, b}, {g}, true, false, true);
+  for (int i = 0; i < 3; ++i) CHECK(mismatch(gc[i], gf[i], 1e-12, 1e-12) == "");
+}

@@ -141,7 +141,24 @@ class CausalConv1dFunction : public torch::autograd::Function<CausalConv1dFuncti
 
 }  // namespace
 
+// Non-CPU devices (CUDA) use this: K shifted multiply-adds (K is small, 4), differentiated by autograd.
+torch::Tensor causal_conv1d_composed(const torch::Tensor& x, const torch::Tensor& weight,
+                                     const c10::optional<torch::Tensor>& bias) {
+  TORCH_CHECK(x.dim() == 3, "causal_conv1d: argument 'x' must have shape (B, L, C), got ", x.sizes());
+  TORCH_CHECK(weight.dim() == 2 && weight.size(0) == x.size(2) && weight.size(1) >= 1,
+              "causal_conv1d: argument 'weight' must have shape (C, K) with C = ", x.size(2), ", got ", weight.sizes());
+  TORCH_CHECK(weight.device() == x.device() && (!bias || bias->device() == x.device()),
+              "causal_conv1d: arguments 'x', 'weight' and 'bias' must be on one device, got x on ", x.device(),
+              " and weight on ", weight.device());
+  const int64_t L = x.size(1), K = weight.size(1);
+  const torch::Tensor xp = torch::constant_pad_nd(x, {0, 0, K - 1, 0});
+  torch::Tensor y = xp.narrow(1, 0, L) * weight.select(1, 0);
+  for (int64_t k = 1; k < K; ++k) y = y + xp.narrow(1, k, L) * weight.select(1, k);
+  return bias ? y + *bias : y;
+}
+
 torch::Tensor causal_conv1d(const torch::Tensor& x, const torch::Tensor& weight, const c10::optional<torch::Tensor>& bias) {
+  if (!x.device().is_cpu()) return causal_conv1d_composed(x, weight, bias);
   const bool needs_grad = torch::GradMode::is_enabled() &&
                           (x.requires_grad() || weight.requires_grad() || (bias && bias->requires_grad()));
   if (!needs_grad) return forward_impl(x, weight, bias ? *bias : torch::Tensor());
