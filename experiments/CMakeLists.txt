@@ -2,6 +2,11 @@
 add_library(mdqn_experiments
   cli/run_cli.cpp
   cli/cmd_rollout.cpp
+  cli/cmd_export.cpp
+  cli/cmd_eval.cpp
+  eval/export_run.cpp
+  eval/policy_eval.cpp
+  eval/video_writer.cpp
   rollout/policies.cpp
   rollout/rollout.cpp
   cli/cmd_version.cpp
@@ -36,6 +41,7 @@ target_compile_definitions(mdqn_experiments PRIVATE MDQN_VERSION="${PROJECT_VERS
 target_link_libraries(mdqn_experiments PUBLIC mdqn::core CLI11::CLI11 box2d::box2d)
 if(MDQN_HAVE_OPENCV)
   target_link_libraries(mdqn_experiments PRIVATE ${OpenCV_LIBS})
+  set_property(SOURCE eval/video_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS MDQN_HAVE_OPENCV=1)
 endif()
 mdqn_set_warnings(mdqn_experiments)
 

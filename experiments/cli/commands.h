@@ -17,6 +17,8 @@ void add_rollout_command(CLI::App& app, int& exit_code);
 void add_train_command(CLI::App& app, int& exit_code);
 void add_sweep_command(CLI::App& app, int& exit_code);
 void add_table_command(CLI::App& app, int& exit_code);
+void add_export_command(CLI::App& app, int& exit_code);
+void add_eval_command(CLI::App& app, int& exit_code);
 
 /// Parses argv and runs the chosen subcommand; returns the process exit code.
 int run_cli(int argc, char** argv);

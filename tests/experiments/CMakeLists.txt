@@ -4,4 +4,5 @@ mdqn_add_test_binary(mdqn_experiments_tests mdqn::experiments SOURCES
   bootstrap_test.cpp
   json_value_test.cpp
   result_table_test.cpp
+  eval_test.cpp
 )

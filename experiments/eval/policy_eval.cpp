@@ -1,0 +1,163 @@
+// Greedy evaluation of an exported TorchScript policy, with its window and an optional video.
+#include "experiments/eval/policy_eval.h"
+
+#include <torch/script.h>
+
+#include <chrono>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/sequence_window.h"
+#include "envs/highway/highway_env.h"
+#include "envs/highway/highway_render.h"
+#include "envs/registry.h"
+#include "experiments/eval/video_writer.h"
+#include "experiments/tables/json_value.h"
+#include "models/export/policy_export.h"
+#ifdef MDQN_HAVE_ALE
+#include "envs/atari/atari_env.h"
+#endif
+
+namespace mdqn::experiments {
+namespace {
+
+std::string shape_str(const std::vector<int64_t>& s) {
+  std::string r = "(";
+  for (size_t i = 0; i < s.size(); ++i) r += (i ? ", " : "") + std::to_string(s[i]);
+  return r + ")";
+}
+
+const JsonValue& member(const JsonValue& root, const std::string& key, JsonValue::Type type, const std::string& path) {
+  const JsonValue* v = root.find(key);
+  if (!v || v->type() != type)
+    throw std::runtime_error("policy '" + path + "': metadata key '" + key + "' must be a " + type_name(type) + ", got " +
+                             (v ? type_name(v->type()) : "nothing"));
+  return *v;
+}
+
+// RGB frame of the env's current state, or an empty vector when the env has no renderer. Add new renderers here (and to the error message in run_policy_eval).
+std::vector<uint8_t> render(const envs::Env& env, int& width, int& height) {
+  if (const auto* hw = dynamic_cast<const envs::highway::HighwayEnv*>(&env)) {
+    width = 600;
+    height = 150;
+    return envs::highway::render_rgb(*hw, width, height);
+  }
+#ifdef MDQN_HAVE_ALE
+  if (const auto* atari = dynamic_cast<const envs::AtariEnv*>(&env)) {
+    width = 160;
+    height = 210;
+    return atari->render_rgb();
+  }
+#endif
+  return {};
+}
+
+}  // namespace
+
+PolicyMetadata load_policy_metadata(const std::string& path) {
+  const JsonValue root = parse_json(models::read_policy_metadata(path), path + ":" + models::kPolicyMetadataFile);
+  PolicyMetadata m;
+  m.env_id = member(root, "env_id", JsonValue::Type::kString, path).as_string();
+  for (const auto& [k, v] : member(root, "env_options", JsonValue::Type::kObject, path).as_object()) {
+    if (!v.is_string()) throw std::runtime_error("policy '" + path + "': env option '" + k + "' must be a string");
+    m.env_options[k] = v.as_string();
+  }
+  for (const auto& d : member(root, "obs_shape", JsonValue::Type::kArray, path).as_array())
+    m.obs_shape.push_back(static_cast<int64_t>(d.as_number()));
+  m.sequence_length = static_cast<int64_t>(member(root, "sequence_length", JsonValue::Type::kNumber, path).as_number());
+  m.num_actions = static_cast<int64_t>(member(root, "num_actions", JsonValue::Type::kNumber, path).as_number());
+  m.encoder = member(member(root, "model", JsonValue::Type::kObject, path), "encoder", JsonValue::Type::kString, path).as_string();
+  if (m.sequence_length < 1 || m.num_actions < 1 || m.obs_shape.empty())
+    throw std::runtime_error("policy '" + path + "': metadata has sequence_length " + std::to_string(m.sequence_length) +
+                             ", num_actions " + std::to_string(m.num_actions) + ", obs_shape " + shape_str(m.obs_shape) +
+                             " (expected positive sizes)");
+  return m;
+}
+
+PolicyEvalResult run_policy_eval(const PolicyEvalOptions& o) {
+  if (o.episodes < 1) throw std::invalid_argument("--episodes must be >= 1, got " + std::to_string(o.episodes));
+  if (!(o.fps > 0)) throw std::invalid_argument("--fps must be > 0, got " + std::to_string(o.fps));
+  PolicyEvalResult r;
+  r.metadata = load_policy_metadata(o.policy_path);
+  const PolicyMetadata& m = r.metadata;
+  r.env_id = o.env_id.empty() ? m.env_id : o.env_id;
+  const auto env = envs::make(r.env_id, o.env_options_given || r.env_id != m.env_id ? o.env_options : m.env_options);
+  if (env->observation_shape() != m.obs_shape || env->num_actions() != m.num_actions)
+    throw std::invalid_argument("--env " + r.env_id + " has observations " + shape_str(env->observation_shape()) + " and " +
+                                std::to_string(env->num_actions()) + " actions, but the policy expects " +
+                                shape_str(m.obs_shape) + " and " + std::to_string(m.num_actions) + " (trained on " +
+                                m.env_id + ")");
+  std::unique_ptr<VideoWriter> video;
+  std::vector<uint8_t> frame;
+  if (!o.video_path.empty()) {
+    env->reset(o.seed);  // a renderer needs a scene; the episodes reset again
+    frame = render(*env, r.video_width, r.video_height);
+    if (frame.empty())
+      throw std::invalid_argument("--video: env " + r.env_id +
+                                  " has no RGB render yet (videos: highway-fast-v0, and ALE/Pong-v5 where ALE is built)");
+    video = std::make_unique<VideoWriter>(o.video_path, r.video_width, r.video_height, o.fps);
+  }
+  torch::jit::Module policy = torch::jit::load(o.policy_path, torch::kCPU);
+  policy.eval();
+  torch::NoGradGuard no_grad;
+  int64_t obs_size = 1;
+  for (int64_t d : m.obs_shape) obs_size *= d;
+  std::vector<int64_t> input_shape = {1, m.sequence_length};
+  input_shape.insert(input_shape.end(), m.obs_shape.begin(), m.obs_shape.end());
+  core::SequenceWindow window(obs_size, m.sequence_length);
+  std::vector<double> returns, lengths;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int64_t k = 0; k < o.episodes; ++k) {
+    EpisodeRecord e;
+    e.episode = k;
+    e.seed = o.seed + static_cast<uint64_t>(k);
+    window.reset(env->reset(e.seed));
+    if (video) video->write(render(*env, r.video_width, r.video_height));
+    for (;;) {
+      const torch::Tensor obs =
+          torch::from_blob(const_cast<float*>(window.data().data()), input_shape, torch::kFloat32);
+      const int64_t action = policy.forward({obs}).toTensor().argmax(1).item<int64_t>();
+      const envs::StepResult s = env->step(action);
+      e.episode_return += s.reward;
+      ++e.length;
+      if (video) video->write(render(*env, r.video_width, r.video_height));
+      if (s.terminated || s.truncated) {
+        e.terminated = s.terminated;
+        e.truncated = s.truncated;
+        break;
+      }
+      window.push(s.observation);
+    }
+    returns.push_back(e.episode_return);
+    lengths.push_back(static_cast<double>(e.length));
+    r.episodes.push_back(e);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (video) {
+    video->close();
+    r.video_frames = video->frames();
+  }
+  r.returns = series_stats(returns);
+  r.lengths = series_stats(lengths);
+  return r;
+}
+
+std::string format_policy_eval(const PolicyEvalOptions& o, const PolicyEvalResult& r) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(2);
+  os << r.env_id << ", policy " << o.policy_path << " (" << r.metadata.encoder << ", T = " << r.metadata.sequence_length
+     << ", greedy), " << r.episodes.size() << " episodes, seeds " << o.seed << ".." << o.seed + r.episodes.size() - 1
+     << "\n";
+  os << "  return: mean " << r.returns.mean << "  std " << r.returns.std << "  min " << r.returns.min << "  max "
+     << r.returns.max << "\n";
+  os << "  length: mean " << r.lengths.mean << "  std " << r.lengths.std << "  min " << r.lengths.min << "  max "
+     << r.lengths.max << "\n";
+  if (!o.video_path.empty())
+    os << "  video: " << o.video_path << " (" << r.video_frames << " frames, " << r.video_width << "x" << r.video_height
+       << ", " << o.fps << " fps)\n";
+  return os.str();
+}
+
+}  // namespace mdqn::experiments
