@@ -28,6 +28,10 @@ ctest --test-dir "$build" --output-on-failure -j "$(nproc)" ${MDQN_CTEST_ARGS:-}
 echo "== command-line checks =="
 bash scripts/cli_checks.sh "$build/mdqn"
 
+# mdqn export / eval end to end, then stock PyTorch loads the files (skipped without python3-torch).
+echo "== exported policies =="
+bash scripts/export_checks.sh "$build"
+
 # Parity against the real upstream envs (each script exits non-zero on a mismatch).
 shopt -s nullglob
 parity=(scripts/parity/check_*.sh)
