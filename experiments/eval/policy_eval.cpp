@@ -12,6 +12,7 @@
 #include "core/sequence_window.h"
 #include "envs/highway/highway_env.h"
 #include "envs/highway/highway_render.h"
+#include "envs/lunar_lander/lunar_render.h"
 #include "envs/registry.h"
 #include "experiments/eval/video_writer.h"
 #include "experiments/tables/json_value.h"
@@ -43,6 +44,11 @@ std::vector<uint8_t> render(const envs::Env& env, int& width, int& height) {
     width = 600;
     height = 150;
     return envs::highway::render_rgb(*hw, width, height);
+  }
+  if (const auto* lunar = dynamic_cast<const envs::LunarLander*>(&env)) {
+    width = 600;
+    height = 400;
+    return envs::lunar::render_rgb(*lunar);
   }
 #ifdef MDQN_HAVE_ALE
   if (const auto* atari = dynamic_cast<const envs::AtariEnv*>(&env)) {
@@ -96,7 +102,7 @@ PolicyEvalResult run_policy_eval(const PolicyEvalOptions& o) {
     frame = render(*env, r.video_width, r.video_height);
     if (frame.empty())
       throw std::invalid_argument("--video: env " + r.env_id +
-                                  " has no RGB render yet (videos: highway-fast-v0, and ALE/Pong-v5 where ALE is built)");
+                                  " has no RGB render yet (videos: highway-fast-v0, LunarLander-v3, and ALE/Pong-v5 where ALE is built)");
     video = std::make_unique<VideoWriter>(o.video_path, r.video_width, r.video_height, o.fps);
   }
   torch::jit::Module policy = torch::jit::load(o.policy_path, torch::kCPU);

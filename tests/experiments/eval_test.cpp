@@ -9,6 +9,7 @@
 #include "core/experiment_config.h"
 #include "core/sequence_window.h"
 #include "core/trainer.h"
+#include "envs/lunar_lander/lunar_render.h"
 #include "envs/registry.h"
 #include "experiments/eval/export_run.h"
 #include "experiments/eval/policy_eval.h"
@@ -124,4 +125,33 @@ TEST_CASE("mdqn export/eval: bad inputs give clear errors", "[experiments][eval]
   CHECK_THROWS_WITH(experiments::run_policy_eval(o), Catch::Contains("cannot load policy"));
   o.episodes = 0;
   CHECK_THROWS_WITH(experiments::run_policy_eval(o), Catch::Contains("--episodes must be >= 1, got 0"));
+}
+
+TEST_CASE("Video: LunarLander frames render at 600x400 and every frame reaches the file", "[experiments][eval]") {
+  if (!experiments::can_write_video() || !envs::lunar::can_render()) {
+    WARN("built without OpenCV: skipped");
+    return;
+  }
+  testing::TempDir dir;
+  envs::LunarLander env;
+  CHECK_THROWS_WITH(envs::lunar::render_rgb(env), Catch::Contains("call reset() before rendering"));
+  env.reset(3);
+  const std::string path = (dir.path() / "lunar.mp4").string();
+  std::vector<uint8_t> first;
+  {
+    experiments::VideoWriter video(path, 600, 400, 30);
+    first = envs::lunar::render_rgb(env);
+    video.write(first);
+    for (int i = 0; i < 9; ++i) {
+      env.step(2);  // main engine: the lander moves, so frames differ
+      video.write(envs::lunar::render_rgb(env));
+    }
+    CHECK_THROWS_WITH(video.write(std::vector<uint8_t>(10)), Catch::Contains("frame must have 720000 bytes"));
+  }
+  CHECK(first.size() == 600u * 400u * 3u);
+  CHECK(envs::lunar::render_rgb(env) != first);
+  const auto info = experiments::probe_video(path);
+  CHECK(info.frames == 10);
+  CHECK(info.width == 600);
+  CHECK(info.height == 400);
 }
