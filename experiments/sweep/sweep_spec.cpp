@@ -20,6 +20,23 @@ std::string clip_text(double c) {
 }
 }  // namespace
 
+std::string sweep_dir(const SweepSpec& spec) { return (fs::path(spec.out_dir) / spec.name).string(); }
+
+namespace {
+// Names the run <env>__<model>__<variant>__clip<c>__seed<s> (file-name safe: ALE/Pong-v5 ->
+// ALE_Pong-v5, constant:3 -> constant-3) and points its config at <sweep>/runs/<name>.
+void place_run(const SweepSpec& spec, PlannedRun& run, const std::string& model, const std::string& variant,
+               const std::string& clip, int64_t seed) {
+  run.name = run.config.env.id + "__" + model + "__" + variant + "__clip" + clip + "__seed" + std::to_string(seed);
+  for (char& ch : run.name)
+    if (ch == '/' || ch == ':') ch = ch == '/' ? '_' : '-';
+  const fs::path runs = fs::path(sweep_dir(spec)) / "runs";
+  run.dir = (runs / run.name).string();
+  run.config.run.name = run.name;
+  run.config.run.out_dir = runs.string();
+}
+}  // namespace
+
 SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& extra_overrides) {
   SweepSpec s;
   s.file = file;
@@ -76,8 +93,6 @@ std::vector<std::string> variant_overrides(const std::string& variant) {
   return {};
 }
 
-std::string sweep_dir(const SweepSpec& spec) { return (fs::path(spec.out_dir) / spec.name).string(); }
-
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
   const std::vector<core::ConfigLayer> base = core::load_config_layers(spec.base);
   std::vector<PlannedRun> runs;
@@ -101,13 +116,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
             issues.insert(issues.end(), e.issues().begin(), e.issues().end());
             continue;
           }
-          run.name = run.config.env.id + "__" + model + "__" + variant + "__clip" + clip_text(clip) + "__seed" +
-                     std::to_string(seed);
-          for (char& ch : run.name)
-            if (ch == '/') ch = '_';  // ALE/Pong-v5 -> ALE_Pong-v5
-          run.dir = (fs::path(sweep_dir(spec)) / "runs" / run.name).string();
-          run.config.run.name = run.name;
-          run.config.run.out_dir = (fs::path(sweep_dir(spec)) / "runs").string();
+          place_run(spec, run, model, variant, clip_text(clip), seed);
           runs.push_back(std::move(run));
         }
   // Baseline rows: the same env, seeds and step window, a fixed policy and no learning.
@@ -129,15 +138,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
       std::vector<core::ConfigLayer> layers = base;
       for (const auto& o : run.overrides) layers.push_back(core::parse_override(o));
       run.config = core::decode_experiment(layers);
-      std::string label = policy;
-      for (char& ch : label)
-        if (ch == ':') ch = '-';
-      run.name = run.config.env.id + "__" + label + "__full__clip0__seed" + std::to_string(seed);
-      for (char& ch : run.name)
-        if (ch == '/') ch = '_';
-      run.dir = (fs::path(sweep_dir(spec)) / "runs" / run.name).string();
-      run.config.run.name = run.name;
-      run.config.run.out_dir = (fs::path(sweep_dir(spec)) / "runs").string();
+      place_run(spec, run, policy, "full", "0", seed);
       runs.push_back(std::move(run));
     }
   if (!issues.empty()) throw core::ConfigError(issues);
