@@ -20,11 +20,8 @@ void add_eval_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--option", env_options,
                   "env option KEY=VALUE (repeatable); when given, replaces the options stored in the policy");
   cmd->callback([&exit_code] {
-    for (const auto& kv : env_options) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0)
-        throw std::invalid_argument("--option: expected KEY=VALUE, got '" + kv + "'");
-      options.env_options[kv.substr(0, eq)] = kv.substr(eq + 1);
+    for (const auto& [key, value] : parse_env_option_args(env_options)) {
+      options.env_options[key] = value;
       options.env_options_given = true;
     }
     const PolicyEvalResult r = run_policy_eval(options);

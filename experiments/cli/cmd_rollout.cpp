@@ -22,12 +22,7 @@ void add_rollout_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", out, "also write one CSV row per episode to this file");
   cmd->add_option("--option", env_options, "env option KEY=VALUE with upstream names (repeatable)");
   cmd->callback([&exit_code] {
-    for (const auto& kv : env_options) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0)
-        throw std::invalid_argument("--option: expected KEY=VALUE, got '" + kv + "'");
-      options.env_options[kv.substr(0, eq)] = kv.substr(eq + 1);
-    }
+    for (const auto& [key, value] : parse_env_option_args(env_options)) options.env_options[key] = value;
     const RolloutResult r = run_rollout(options);
     std::cout << format_rollout(options, r);
     if (!out.empty()) {

@@ -1,6 +1,10 @@
 #pragma once
 // Subcommand registration for the `mdqn` binary. Each add_* registers one subcommand (with its
 // --help text) on the app; the callback runs the command and sets the exit code.
+#include <map>
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 namespace mdqn::experiments {
@@ -19,6 +23,10 @@ void add_sweep_command(CLI::App& app, int& exit_code);
 void add_table_command(CLI::App& app, int& exit_code);
 void add_export_command(CLI::App& app, int& exit_code);
 void add_eval_command(CLI::App& app, int& exit_code);
+
+/// Parses repeated `--option KEY=VALUE` arguments into env options; a malformed one throws
+/// std::invalid_argument naming it.
+std::map<std::string, std::string> parse_env_option_args(const std::vector<std::string>& args);
 
 /// Parses argv and runs the chosen subcommand; returns the process exit code.
 int run_cli(int argc, char** argv);

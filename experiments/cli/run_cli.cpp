@@ -7,6 +7,16 @@
 
 namespace mdqn::experiments {
 
+std::map<std::string, std::string> parse_env_option_args(const std::vector<std::string>& args) {
+  std::map<std::string, std::string> options;
+  for (const auto& kv : args) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--option: expected KEY=VALUE, got '" + kv + "'");
+    options[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  return options;
+}
+
 int run_cli(int argc, char** argv) {
   core::tune_allocator();
   CLI::App app{"mdqn: deep Q-learning with sequence encoders (Mamba, LSTM, Transformer, DQN) in C++/LibTorch.\n"
