@@ -53,5 +53,13 @@ contains "bad --set named" "--set agent.gamma=2: agent.gamma: expected a number 
 check "missing file" 2 "$mdqn" config check "$tmp/nope.yaml"
 contains "missing file named" "nope.yaml: cannot open file"
 
+check "rollout heuristic" 0 "$mdqn" rollout --env LunarLander-v3 --policy heuristic --episodes 5 --seed 0
+contains "rollout prints returns" "return: mean"
+check "rollout: no heuristic for highway" 2 "$mdqn" rollout --env highway-fast-v0 --policy heuristic --episodes 1
+check "rollout: bad --option" 2 "$mdqn" rollout --env highway-fast-v0 --policy random --episodes 1 --option lanes_count
+contains "bad --option named" "--option: expected KEY=VALUE, got 'lanes_count'"
+check "rollout: unknown env option" 2 "$mdqn" rollout --env highway-fast-v0 --policy random --episodes 1 --option lanes_cont=3
+contains "unknown option named" "lanes_cont"
+
 echo "cli checks: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]
