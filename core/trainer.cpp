@@ -36,18 +36,14 @@ int64_t numel_of(const std::vector<int64_t>& shape) {
   return n;
 }
 
-/// (1, T, *obs) tensor over the window's floats (no copy), moved to `device`.
-torch::Tensor window_tensor(const SequenceWindow& w, const std::vector<int64_t>& obs_shape, const torch::Device& device) {
-  std::vector<int64_t> shape{1, w.length()};
-  shape.insert(shape.end(), obs_shape.begin(), obs_shape.end());
-  auto t = torch::from_blob(const_cast<float*>(w.data().data()), shape, torch::kFloat32);
-  return device.is_cpu() ? t : t.to(device);
-}
-
-int64_t greedy_action(models::QNetwork& net, const SequenceWindow& w, const std::vector<int64_t>& obs_shape,
-                      const torch::Device& device) {
+/// Argmax action of `net` for one sequence: T * obs floats, oldest first, viewed as (1, T, *obs)
+/// without a copy (moved to `device` when it is not the CPU).
+int64_t greedy_action(models::QNetwork& net, const std::vector<float>& seq, const torch::Device& device) {
   torch::NoGradGuard no_grad;
-  return net->forward(window_tensor(w, obs_shape, device)).argmax(1).item<int64_t>();
+  std::vector<int64_t> shape{1, net->sequence_length()};
+  shape.insert(shape.end(), net->obs_shape().begin(), net->obs_shape().end());
+  auto t = torch::from_blob(const_cast<float*>(seq.data()), shape, torch::kFloat32);
+  return net->forward(device.is_cpu() ? t : t.to(device)).argmax(1).item<int64_t>();
 }
 
 models::QNetwork make_network(const ExperimentConfig& cfg, const std::vector<int64_t>& obs_shape, int64_t actions,
@@ -97,19 +93,10 @@ double evaluate_policy(const ExperimentConfig& cfg, const std::function<int64_t(
 
 double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t episodes, uint64_t seed,
                 const torch::Device& device) {
-  const auto shape = envs::make(cfg.env.id, cfg.env.options)->observation_shape();
   const bool was_training = net->is_training();
   net->eval();
   const double mean = evaluate_policy(
-      cfg,
-      [&](const std::vector<float>& seq) {
-        torch::NoGradGuard no_grad;
-        std::vector<int64_t> s{1, cfg.agent.sequence_length};
-        s.insert(s.end(), shape.begin(), shape.end());
-        auto t = torch::from_blob(const_cast<float*>(seq.data()), s, torch::kFloat32).to(device);
-        return net->forward(t).argmax(1).item<int64_t>();
-      },
-      episodes, seed);
+      cfg, [&](const std::vector<float>& seq) { return greedy_action(net, seq, device); }, episodes, seed);
   if (was_training) net->train();
   return mean;
 }
@@ -194,7 +181,7 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
     if (baseline_random) action = random_action(st.rng);
     else if (baseline_constant >= 0) action = baseline_constant;
     else if (st.step < a.learning_starts || unit(st.rng) < eps) action = random_action(st.rng);
-    else action = greedy_action(online, window, obs_shape, device);
+    else action = greedy_action(online, window.data(), device);
     const envs::StepResult r = env->step(action);
     buffer.add(action, r.reward, r.observation, r.terminated, r.truncated);
     ep_return += r.reward;
