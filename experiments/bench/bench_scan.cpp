@@ -17,6 +17,7 @@
 #include "experiments/bench/benchmarks.h"
 #include "models/encoder.h"
 #include "models/ops/selective_scan.h"
+#include "models/ops/selective_scan/selective_scan_cpu.h"
 #include "models/ops/selective_scan/selective_scan_ref.h"
 
 namespace mdqn::experiments {
@@ -132,6 +133,8 @@ std::vector<BenchReport> bench_scan(const BenchOptions& o) {
   r.title = "Selective scan (CPU float32): fused op vs composed-op reference; Mamba vs LSTM encoder";
   r.notes.push_back(set_allocator());
   r.notes.push_back("intra-op threads: " + std::to_string(at::get_num_threads()));
+  r.notes.push_back(std::string("fused kernel: ") + ops::cpu::isa_name(ops::cpu::active_isa()) +
+                    " (MDQN_SCAN_ISA=default|avx2 caps it)");
   r.notes.push_back("[wall] = steady clock, [cpu] = this process's CPU time over the same samples");
   const int reps = o.quick ? 3 : o.repeats;
   scan_rows(r, 64, 256, 8, 32, reps, o.quick ? 3 : std::max(3, o.repeats / 2), 1);

@@ -2,6 +2,9 @@
 #include "models/ops/selective_scan/selective_scan_cpu.h"
 
 #include <atomic>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
 
 namespace mdqn::ops::cpu {
 
@@ -24,13 +27,32 @@ namespace {
 
 Isa detect() {
 #if defined(MDQN_SCAN_HAVE_AVX2)
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return Isa::kAvx2;
+  if (__builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2")) return Isa::kAvx2;
 #endif
   return Isa::kDefault;
 }
 
+// An ISA is usable when the CPU has it: each level implies the ones below it.
+bool supported(Isa isa) { return static_cast<int>(isa) <= static_cast<int>(detect()); }
+
+// MDQN_SCAN_ISA=default|avx2 caps the kernel (e.g. to get the same bits on machines with
+// different vector units); unknown values or levels the CPU lacks are an error, not a silent fallback.
+Isa initial_isa() {
+  const char* env = std::getenv("MDQN_SCAN_ISA");
+  if (env == nullptr || *env == '\0') return detect();
+  const std::string want(env);
+  Isa isa = Isa::kDefault;
+  if (want == "avx2") isa = Isa::kAvx2;
+  else if (want != "default")
+    throw std::invalid_argument("MDQN_SCAN_ISA: expected default or avx2, got '" + want + "'");
+  if (!supported(isa))
+    throw std::invalid_argument("MDQN_SCAN_ISA=" + want + ": this CPU or build has only " +
+                                std::string(isa_name(detect())));
+  return isa;
+}
+
 std::atomic<Isa>& isa_slot() {
-  static std::atomic<Isa> slot{detect()};
+  static std::atomic<Isa> slot{initial_isa()};
   return slot;
 }
 
@@ -39,12 +61,17 @@ std::atomic<Isa>& isa_slot() {
 Isa active_isa() { return isa_slot().load(std::memory_order_relaxed); }
 
 bool force_isa(Isa isa) {
-  if (isa == Isa::kAvx2 && detect() != Isa::kAvx2) return false;
+  if (!supported(isa)) return false;
   isa_slot().store(isa, std::memory_order_relaxed);
   return true;
 }
 
-const char* isa_name(Isa isa) { return isa == Isa::kAvx2 ? "avx2+fma" : "default"; }
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::kAvx2: return "avx2+fma";
+    default: return "default";
+  }
+}
 
 template <typename T>
 void selective_scan_fwd(const SelectiveScanParams& p) {

@@ -6,7 +6,9 @@
 namespace mdqn::ops::cpu {
 
 /// Instruction set of the kernel in use: AVX2+FMA when the CPU has it (x86-64 builds), else the
-/// baseline build. Results differ between the two in the last bits (FMA rounding).
+/// baseline build; the environment variable MDQN_SCAN_ISA=default|avx2 caps it. Results differ
+/// between the two in the last bits (FMA rounding); each is deterministic on its own.
+/// (An AVX-512 copy was measured on a Sapphire Rapids VM and was no faster: not kept.)
 enum class Isa { kDefault, kAvx2 };
 Isa active_isa();
 /// For tests and benchmarks: pick the kernel; false (and no change) if the CPU or build lacks it.
