@@ -3,7 +3,8 @@
 # Debian packages (.device-debs, with unpack-debs.sh copied beside them), build against that
 # machine's own CUDA LibTorch, run the [cuda] tests, compute-sanitizer on one case, the CUDA scan
 # benchmark and optionally a short GPU-vs-CPU training run. Logs go to $OUT (or ./out-gpu).
-# Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train]   (default: all four)
+# Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe]
+#   (default: the first four; probe prints what an ALE/Pong build there would need)
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -23,6 +24,13 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="
   { tail -40 "$out/configure.log"; exit 1; }
 grep -E "CUDA ops|LibTorch " "$out/configure.log"
 
+if has probe; then  # for the Pong stage: embeddable CPython, pybind11, OpenCV C++ on this machine?
+  python3 -c 'import sys, sysconfig as s; print(sys.version, sys.base_prefix, s.get_config_var("INCLUDEPY"), s.get_config_var("LIBDIR"), s.get_config_var("LDLIBRARY"))'
+  inc=$(python3 -c 'import sysconfig as s; print(s.get_config_var("INCLUDEPY"))'); ls "$inc/Python.h" 2>&1
+  ls $(python3 -c 'import sysconfig as s; print(s.get_config_var("LIBDIR"))')/libpython3* 2>&1 | head
+  python3 -m pybind11 --cmakedir 2>&1; python3 -c 'import cv2, numpy; print("cv2", cv2.__version__, "numpy", numpy.__version__)' 2>&1
+  ls /usr/include/opencv4 /usr/lib/x86_64-linux-gnu/libopencv_core* 2>&1 | head -3; grep PRETTY /etc/os-release
+fi
 if has tests || has sanitize; then
   box 300 ninja -C "$build" -j 16 mdqn_models_tests >"$out/build_tests.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
@@ -33,10 +41,18 @@ if has tests; then
   grep -vE "^[0-9.]+ s: " "$out/tests_cuda.log" | tail -40
 fi
 if has sanitize; then
-  box 150 compute-sanitizer --tool memcheck --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
+  box 120 compute-sanitizer --tool memcheck --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
     "selective_scan cuda: every state-size mapping*" >"$out/memcheck.log" 2>&1
-  echo "memcheck rc=$?"
-  tail -5 "$out/memcheck.log"
+  echo "memcheck (sequential kernel) rc=$?"
+  tail -3 "$out/memcheck.log"
+  # The chunked forward's shared-memory tiles: memcheck for bounds, racecheck for missing barriers.
+  for tool in memcheck racecheck; do
+    box 150 compute-sanitizer --tool $tool --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
+      "selective_scan cuda: the chunked long-sequence forward*" -c "strided inputs and edge values" \
+      >"$out/${tool}_chunked.log" 2>&1
+    echo "$tool (chunked kernel) rc=$?"
+    tail -3 "$out/${tool}_chunked.log"
+  done
 fi
 if has bench || has train; then
   box 400 ninja -C "$build" -j 16 -k 0 mdqn >"$out/build_mdqn.log" 2>&1 ||

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "experiments/bench/benchmarks.h"
@@ -116,6 +117,14 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
       call(mdqn::ops::selective_scan_ref, nog);
     });
     r.rows.push_back(fused_f);
+    if (big) {  // the per-row sequential kernel on the same inputs: what the chunked one replaced
+      setenv("MDQN_SCAN_FWD", "seq", 1);
+      r.rows.push_back(time_cuda("sequential-kernel fwd " + s.label(), reps, inner, [&] {
+        torch::NoGradGuard ng;
+        call(mdqn::ops::selective_scan, nog);
+      }));
+      unsetenv("MDQN_SCAN_FWD");
+    }
     r.rows.push_back(fused_fb);
     r.rows.push_back(ref_f);
     r.ratios.push_back({"fwd speed-up over reference " + s.label(), ref_f.median / fused_f.median,
@@ -136,8 +145,26 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     r.rows.push_back({"fused fwd bandwidth (spec bytes) " + s.label(), bw_f, bw_f, bw_f, "TB/s", reps});
     r.rows.push_back({"fused bwd bandwidth (spec bytes, fwd+bwd - fwd) " + s.label(),
                       bwd_bytes(s) / (bwd_ms * 1e-3) / 1e12, 0, 0, "TB/s", reps});
-    if (big)
-      r.ratios.push_back({"fwd bandwidth / H100 peak 3.35 TB/s " + s.label(), bw_f / 3.35, ">= 0.6", bw_f / 3.35 >= 0.6});
+    if (big) {  // the card is named in the log (nvidia-smi); both datasheet peaks are given
+      r.ratios.push_back({"fwd bandwidth / H100 SXM peak 3.35 TB/s " + s.label(), bw_f / 3.35, ">= 0.6 (H100)",
+                          bw_f / 3.35 >= 0.6});
+      r.ratios.push_back({"fwd bandwidth / H200 peak 4.8 TB/s " + s.label(), bw_f / 4.8, ">= 0.6 (H200)",
+                          bw_f / 4.8 >= 0.6});
+    }
+  }
+  // Where the chunked (time-parallel) forward overtakes the sequential one: both forced through
+  // MDQN_SCAN_FWD at a mid-size width, N = 16 (selective_scan_cuda.h, kChunkedFwdMinLen).
+  for (int64_t L : {32, 64, 128, 256, 512, 1024}) {
+    const ScanShape s{16, 1024, L, 16};
+    Inputs nog = make(s, false);
+    for (const char* k : {"seq", "chunked"}) {
+      setenv("MDQN_SCAN_FWD", k, 1);
+      r.rows.push_back(time_cuda(std::string("threshold sweep: ") + k + " fwd " + s.label(), reps, 20, [&] {
+        torch::NoGradGuard ng;
+        call(mdqn::ops::selective_scan, nog);
+      }));
+    }
+    unsetenv("MDQN_SCAN_FWD");
   }
   return {r};
 }

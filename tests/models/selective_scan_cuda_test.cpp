@@ -6,6 +6,7 @@
 #include "tests/models/catch_torch.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -115,7 +116,7 @@ TEST_CASE("selective_scan cuda: the official float32 grid (L 128..4096, G 1 and 
 TEST_CASE("selective_scan cuda: chunk-boundary and odd lengths match the CPU op", "[models][selective_scan][cuda]") {
   if (!have_cuda()) return;
   uint64_t seed = 200;
-  for (int64_t L : {1, 2, 3, 7, 8, 9, 15, 16, 17, 32, 64, 372, 784, 1134, 2047, 2049, 4097}) {
+  for (int64_t L : {1, 2, 3, 7, 8, 9, 15, 16, 17, 32, 64, 372, 784, 1134, 2047, 2048, 2049, 4097}) {
     Shape s;
     s.L = L, s.G = L % 2 ? 2 : 1;
     check_against_cpu(s, seed++);
@@ -237,4 +238,83 @@ TEST_CASE("selective_scan cuda: the no-grad forward equals the autograd forward"
   }
   const auto graded = run(leaves(in, torch::kCUDA, torch::kFloat32), torch::ones({s.Bsz, s.Dm, s.L}).cuda(), true);
   CHECK(torch::equal(plain, graded[0]));
+}
+
+namespace {
+// Forces the forward onto one kernel for a scope (MDQN_SCAN_FWD, read by the launcher per call).
+struct ForceFwdKernel {
+  explicit ForceFwdKernel(const char* k) { setenv("MDQN_SCAN_FWD", k, 1); }
+  ~ForceFwdKernel() { unsetenv("MDQN_SCAN_FWD"); }
+};
+}  // namespace
+
+TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CPU op at its boundaries, forced at "
+          "every length", "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  const ForceFwdKernel force("chunked");
+  uint64_t seed = 1000;
+  SECTION("lengths around its 64-step scans, 128-step tiles and 2048") {
+    // D = 70: a block holds 64 channels, so the second block of each group is ragged.
+    for (int64_t L : {1, 5, 63, 64, 65, 127, 128, 129, 255, 256, 257, 2047, 2048, 2049, 4097}) {
+      Shape s;
+      s.Dm = 70, s.L = L, s.N = L % 2 ? 5 : 16, s.G = L % 3 ? 1 : 2;
+      check_against_cpu(s, seed++);
+    }
+  }
+  SECTION("every combination of D, z, delta_bias and softplus; N 1 and 16") {
+    for (int mask = 0; mask < 16; ++mask) {
+      Shape s;
+      s.L = 300, s.N = mask % 2 ? 1 : 16, s.Dm = 8;
+      s.has_D = mask & 1, s.has_z = mask & 2, s.has_bias = mask & 4, s.softplus = mask & 8;
+      check_against_cpu(s, seed++);
+    }
+  }
+  SECTION("strided inputs and edge values") {
+    Shape s;
+    s.Bsz = 3, s.Dm = 8, s.L = 301, s.N = 16, s.G = 2;
+    auto in = make_inputs(s, 1100);
+    for (int i : {0, 1, 6}) in[i] = in[i].transpose(0, 1).contiguous().transpose(0, 1);
+    for (int i : {3, 4}) in[i] = torch::cat({in[i], in[i]}, -1).narrow(-1, 1, s.L);  // no 16-byte loads
+    check_against_cpu(s, 1100, 1.0, &in);
+    auto big = make_inputs(s, 1101);
+    big[1] = big[1] + 25.0, big[2] = big[2] * 0.01;  // softplus identity branch
+    // dt ~ 25 over 301 steps makes dA a sum of large terms with cancellation; the (unchanged)
+    // backward kernel's float32 dA lands 0.25% off the float64 one there (seen on H100), so this
+    // case widens the tolerances; out, the chunked forward's own output, meets them at scale 1.
+    check_against_cpu(s, 1101, 4.0, &big);
+    auto neg = make_inputs(s, 1102);
+    neg[1] = neg[1] - 30.0;  // softplus series branch, decay -> 1
+    check_against_cpu(s, 1102, 1.0, &neg);
+    auto mid = make_inputs(s, 1103);
+    mid[1] = mid[1] * 8.0 - 7.0;  // both sides of the series' -5 switch
+    check_against_cpu(s, 1103, 1.0, &mid);
+    auto under = make_inputs(s, 1104);
+    under[2] = under[2] * 400.0 - 100.0;  // decay underflows to 0
+    check_against_cpu(s, 1104, 1.0, &under);
+  }
+}
+
+TEST_CASE("selective_scan cuda: the chunked and sequential forwards agree on the large-shape pattern",
+          "[models][selective_scan][cuda]") {
+  if (!have_cuda()) return;
+  // Wide enough for many blocks per batch row, long enough for many tiles; a CPU float64 reference
+  // at this size would be slow, so the two CUDA kernels are compared with each other.
+  const Shape s{4, 256, 4096, 16, 1};
+  const auto in = make_inputs(s, 1200);
+  std::vector<torch::Tensor> x;
+  for (const auto& t : in) x.push_back(t.defined() ? t.to(torch::kCUDA) : t);
+  torch::NoGradGuard no_grad;
+  const auto call = [&] {
+    return mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), true).cpu();
+  };
+  torch::Tensor seq, chunked;
+  {
+    const ForceFwdKernel f("seq");
+    seq = call();
+  }
+  {
+    const ForceFwdKernel f("chunked");
+    chunked = call();
+  }
+  CHECK(mismatch(chunked.to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == "");
 }

@@ -63,6 +63,13 @@ struct ScanBwdWorkspace {
   float* ddelta_bias_part = nullptr;  ///< (batch, dim); used when p.ddelta_bias_ptr is set
 };
 
+/// Shortest sequence the forward runs on the time-parallel chunked kernel (N <= 16); shorter ones,
+/// the RL regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
+constexpr int64_t kChunkedFwdMinLen = 256;
+
+/// Whether launch_fwd_f32 takes the chunked kernel for `p` (MDQN_SCAN_FWD=seq|chunked forces one).
+bool use_chunked_fwd(const SelectiveScanParams& p);
+
 /// Launches the forward on `stream`. Every pointer is float32 device memory. Throws
 /// std::runtime_error naming the CUDA error if a launch fails.
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream);

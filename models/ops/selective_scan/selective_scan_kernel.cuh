@@ -16,7 +16,7 @@
 namespace mdqn::ops::cuda::detail {
 
 constexpr float kLog2e = 1.4426950408889634f;
-constexpr int kVecU = 1, kVecDelta = 2, kVecZ = 4, kVecB = 8, kVecC = 16, kVecDout = 32;
+constexpr int kVecU = 1, kVecDelta = 2, kVecZ = 4, kVecB = 8, kVecC = 16, kVecDout = 32, kVecOut = 64;
 
 // Must agree with scan_geometry(): 8-float register tiles (16 at S = 8), about 124 registers in the
 // backward at S = 1, so two 256-thread blocks fit an SM.

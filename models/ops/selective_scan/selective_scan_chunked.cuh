@@ -1,0 +1,216 @@
+#pragma once
+// Long-sequence forward of the float32 selective scan (spec §5.1-5.3, issue 8): time-parallel.
+// A block is kCkRows channels of one (batch, B/C group); a channel is kCkTL lanes of a warp, each
+// lane owning kCkItems consecutive steps of a kCkChunk-step chunk; a thread holds kCkChan channels so
+// that one shared-memory read of B_t, C_t serves both. Per state n, each lane composes its steps'
+// affine maps (a, b) = (exp2(dt A log2e), dt u B), a kCkTL-lane shuffle scan turns the lane totals
+// into the state entering each lane (seeded with the state carried from the previous chunk), and
+// y += C h is accumulated over n in registers. B and C, shared by all the block's channels, are
+// staged in shared memory one kCkTile-step tile ahead with cp.async (so L2 serves them once per
+// block, not once per channel). Only the state at each chunk's end leaves the scan (shared memory).
+#include "models/ops/selective_scan/selective_scan_kernel.cuh"
+
+namespace mdqn::ops::cuda::detail {
+
+constexpr int kCkTL = 8;                              // lanes per channel: 3 shuffle steps per scan
+constexpr int kCkItems = 8;                           // consecutive steps per lane
+constexpr int kCkChan = 2;                            // channels per thread
+constexpr int kCkWarps = 8;
+constexpr int kCkThreads = 32 * kCkWarps;
+constexpr int kCkChunk = kCkTL * kCkItems;            // 64 steps per scan
+constexpr int kCkTile = 2 * kCkChunk;                 // 128 steps of B/C per staged tile
+constexpr int kCkRows = kCkWarps * (32 / kCkTL) * kCkChan;  // 64 channels per block
+constexpr int kCkNMax = 16;                           // states held in shared memory (N <= 16)
+constexpr int kCkRowPad = kCkTile + kCkTile / 8;
+// 4 floats of padding per 32: the 8 lanes of a channel read 32-byte runs, which without it would
+// put lanes 0 and 4 on the same banks.
+__host__ __device__ constexpr int ck_pad(int t) { return t + (t / 32) * 4; }
+
+__device__ __forceinline__ float ex2_approx(float x) {
+  float y;
+  asm("ex2.approx.ftz.f32 %0, %1;" : "=f"(y) : "f"(x));
+  return y;
+}
+
+// Thresholded softplus with hardware exp/log: log1pf costs ~25 instructions per step, a large share
+// of the whole forward at N = 16. Below -5, 1 + e loses e's low bits, so use log1p's series there.
+__device__ __forceinline__ float softplus_fast(float x) {
+  const float e = __expf(x);
+  const float s = x > -5.f ? __logf(1.f + e) : e * (1.f - e * (0.5f - e * (1.f / 3.f)));
+  return x > 20.f ? x : s;
+}
+
+__device__ __forceinline__ void cp_async16(float* smem, const float* gmem) {
+  const unsigned s = static_cast<unsigned>(__cvta_generic_to_shared(smem));
+  asm volatile("cp.async.cg.shared.global [%0], [%1], 16;" ::"r"(s), "l"(gmem) : "memory");
+}
+__device__ __forceinline__ void cp_async_commit() { asm volatile("cp.async.commit_group;" ::: "memory"); }
+__device__ __forceinline__ void cp_async_wait_prev() { asm volatile("cp.async.wait_group 1;" ::: "memory"); }
+
+using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
+
+// Stages B and C over steps [t0, t0 + kCkTile) into buf: 16-byte cp.async where the row allows it,
+// else guarded scalar loads, zero past L (those steps are masked to the identity anyway).
+__device__ __forceinline__ void ck_stage(CkTileBuf& buf, const SelectiveScanParams& p, const float* Bg,
+                                         const float* Cg, int64_t t0, int vec) {
+  constexpr int kQ = kCkTile / 4;
+  const int per = p.dstate * kQ;
+  for (int idx = threadIdx.x; idx < 2 * per; idx += kCkThreads) {
+    const int which = idx >= per, rem = idx - which * per, n = rem / kQ, q = rem % kQ;
+    const float* src = which ? Cg + n * p.C_n_stride : Bg + n * p.B_n_stride;
+    const int64_t ls = which ? p.C_l_stride : p.B_l_stride, t = t0 + 4 * q;
+    float* dst = &buf[which][n][ck_pad(4 * q)];
+    if ((vec & (which ? kVecC : kVecB)) && t + 4 <= p.seqlen) {
+      cp_async16(dst, src + t);
+    } else {
+#pragma unroll
+      for (int e = 0; e < 4; ++e) dst[e] = t + e < p.seqlen ? src[(t + e) * ls] : 0.f;
+    }
+  }
+}
+
+// Stores a lane's kCkItems outputs from t0 (16-byte stores when the row allows), guarded at L.
+__device__ __forceinline__ void ck_store(float* base, int64_t stride, int64_t t0, int64_t L, bool vec,
+                                         const float (&v)[kCkItems]) {
+  if (vec && t0 + kCkItems <= L) {
+    float4* q = reinterpret_cast<float4*>(base + t0);
+#pragma unroll
+    for (int j = 0; j < kCkItems / 4; ++j) q[j] = make_float4(v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]);
+    return;
+  }
+#pragma unroll
+  for (int k = 0; k < kCkItems; ++k)
+    if (t0 + k < L) base[(t0 + k) * stride] = v[k];
+}
+
+// grid (ngroups * tiles_per_group, batch); needs dstate <= kCkNMax.
+__global__ void __launch_bounds__(kCkThreads, 2)
+    scan_fwd_chunked_kernel(const SelectiveScanParams p, int vec, int64_t tiles_per_group) {
+  __shared__ __align__(16) float sBC[2][2][kCkNMax][kCkRowPad];  // double-buffered B/C tiles
+  __shared__ float sA2[kCkRows][kCkNMax + 1];  // A * log2e; +1 column: channel rows on distinct banks
+  __shared__ float sH[kCkRows][kCkNMax + 1];   // state at the end of the previous chunk
+  const int lane = threadIdx.x % 32, cg = lane / kCkTL, tl = lane % kCkTL;
+  const int64_t g = blockIdx.x / tiles_per_group, c0 = (blockIdx.x % tiles_per_group) * kCkRows;
+  const int64_t b = blockIdx.y, L = p.seqlen;
+  const int N = p.dstate;
+  // Channels past the group's end compute a copy of channel c0 (so every lane reaches the shuffles)
+  // and store nothing.
+  for (int i = threadIdx.x; i < kCkRows * N; i += kCkThreads) {
+    const int r = i / N, n = i % N;
+    const int64_t d = g * p.dim_per_group + (c0 + r < p.dim_per_group ? c0 + r : c0);
+    sA2[r][n] = fptr(p.A_ptr)[d * p.A_d_stride + n * p.A_n_stride] * kLog2e;
+    sH[r][n] = 0.f;
+  }
+  int row[kCkChan];
+  bool ok[kCkChan];
+  int64_t d[kCkChan];
+  float Dd[kCkChan], bias[kCkChan];
+#pragma unroll
+  for (int k = 0; k < kCkChan; ++k) {
+    row[k] = (threadIdx.x / 32) * (32 / kCkTL) * kCkChan + cg * kCkChan + k;
+    ok[k] = c0 + row[k] < p.dim_per_group;
+    d[k] = g * p.dim_per_group + (ok[k] ? c0 + row[k] : c0);
+    Dd[k] = p.D_ptr ? fptr(p.D_ptr)[d[k] * p.D_stride] : 0.f;
+    bias[k] = p.delta_bias_ptr ? fptr(p.delta_bias_ptr)[d[k] * p.delta_bias_stride] : 0.f;
+  }
+  const float* u = fptr(p.u_ptr) + b * p.u_batch_stride;
+  const float* dl = fptr(p.delta_ptr) + b * p.delta_batch_stride;
+  const float* z = p.z_ptr ? fptr(p.z_ptr) + b * p.z_batch_stride : nullptr;
+  float* out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride;
+  const float* Bg = fptr(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride;
+  const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
+  const int64_t n_tiles = (L + kCkTile - 1) / kCkTile;
+
+  ck_stage(sBC[0], p, Bg, Cg, 0, vec);
+  cp_async_commit();
+  for (int64_t j = 0; j < n_tiles; ++j) {
+    if (j + 1 < n_tiles) ck_stage(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kCkTile, vec);
+    cp_async_commit();  // possibly empty: keeps "all but the newest group" meaning tile j
+    cp_async_wait_prev();
+    __syncthreads();
+    const CkTileBuf& tileBC = sBC[j & 1];
+#pragma unroll 1
+    for (int c = 0; c < kCkTile / kCkChunk; ++c) {
+      const int64_t tc = j * kCkTile + c * kCkChunk;
+      if (tc >= L) break;  // uniform over the block
+      const int64_t ts = tc + tl * kCkItems;  // this lane's first step
+      // The next chunks' rows are fetched into L2 now, so their loads below hit L2, not DRAM.
+      if (ts + 2 * kCkChunk < L) {
+#pragma unroll
+        for (int k = 0; k < kCkChan; ++k) {
+          prefetch_l2(u + d[k] * p.u_d_stride + (ts + 2 * kCkChunk) * p.u_l_stride);
+          prefetch_l2(dl + d[k] * p.delta_d_stride + (ts + 2 * kCkChunk) * p.delta_l_stride);
+          if (z) prefetch_l2(z + d[k] * p.z_d_stride + (ts + 2 * kCkChunk) * p.z_l_stride);
+        }
+      }
+      float dt[kCkChan][kCkItems], dtu[kCkChan][kCkItems], y[kCkChan][kCkItems];
+#pragma unroll
+      for (int k = 0; k < kCkChan; ++k) {
+        float uu[kCkItems], dd[kCkItems];
+        load_seq<kCkItems>(u + d[k] * p.u_d_stride, p.u_l_stride, ts, L, vec & kVecU, uu);
+        load_seq<kCkItems>(dl + d[k] * p.delta_d_stride, p.delta_l_stride, ts, L, vec & kVecDelta, dd);
+#pragma unroll
+        for (int i = 0; i < kCkItems; ++i) {
+          float x = dd[i] + bias[k];
+          if (p.delta_softplus) x = softplus_fast(x);
+          dt[k][i] = ts + i < L ? x : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
+          dtu[k][i] = dt[k][i] * uu[i];
+          y[k][i] = Dd[k] * uu[i];
+        }
+      }
+      const int off = ck_pad(c * kCkChunk + tl * kCkItems);
+#pragma unroll 1
+      for (int n = 0; n < N; ++n) {
+        float Bv[kCkItems], Cv[kCkItems];
+#pragma unroll
+        for (int q = 0; q < kCkItems / 4; ++q) {
+          const float4 bq = *reinterpret_cast<const float4*>(&tileBC[0][n][off + 4 * q]);
+          const float4 cq = *reinterpret_cast<const float4*>(&tileBC[1][n][off + 4 * q]);
+          Bv[4 * q] = bq.x, Bv[4 * q + 1] = bq.y, Bv[4 * q + 2] = bq.z, Bv[4 * q + 3] = bq.w;
+          Cv[4 * q] = cq.x, Cv[4 * q + 1] = cq.y, Cv[4 * q + 2] = cq.z, Cv[4 * q + 3] = cq.w;
+        }
+#pragma unroll
+        for (int k = 0; k < kCkChan; ++k) {
+          const float A2 = sA2[row[k]][n];
+          // Inclusive composition of this lane's steps: h_i = P_i h_in + Q_i.
+          float P[kCkItems], Q[kCkItems];
+#pragma unroll
+          for (int i = 0; i < kCkItems; ++i) {
+            const float a = ex2_approx(dt[k][i] * A2), bb = dtu[k][i] * Bv[i];
+            P[i] = i ? P[i - 1] * a : a;
+            Q[i] = i ? fmaf(a, Q[i - 1], bb) : bb;
+          }
+          // Lane 0 folds the carried state in, so the scan's q is the state at each lane's end.
+          float pt = P[kCkItems - 1], qt = Q[kCkItems - 1];
+          const float carry = tl == 0 ? sH[row[k]][n] : 0.f;
+          if (tl == 0) qt = fmaf(pt, carry, qt);
+#pragma unroll
+          for (int o = 1; o < kCkTL; o *= 2) {
+            const float pp = __shfl_up_sync(0xffffffffu, pt, o, kCkTL);
+            const float qp = __shfl_up_sync(0xffffffffu, qt, o, kCkTL);
+            if (tl >= o) qt = fmaf(pt, qp, qt), pt *= pp;
+          }
+          float hin = __shfl_up_sync(0xffffffffu, qt, 1, kCkTL);
+          if (tl == 0) hin = carry;
+#pragma unroll
+          for (int i = 0; i < kCkItems; ++i) y[k][i] = fmaf(Cv[i], fmaf(P[i], hin, Q[i]), y[k][i]);
+          if (tl == kCkTL - 1) sH[row[k]][n] = qt;  // read next chunk by lane 0 (after the __syncwarp)
+        }
+      }
+#pragma unroll
+      for (int k = 0; k < kCkChan; ++k) {
+        if (z) {
+          float zz[kCkItems];
+          load_seq<kCkItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz);
+#pragma unroll
+          for (int i = 0; i < kCkItems; ++i) y[k][i] *= __fdividef(zz[i], 1.f + __expf(-zz[i]));
+        }
+        if (ok[k]) ck_store(out + d[k] * p.out_d_stride, p.out_l_stride, ts, L, vec & kVecOut, y[k]);
+      }
+      __syncwarp();
+    }
+    __syncthreads();  // tile j's buffer is restaged at iteration j + 1
+  }
+}
+
+}  // namespace mdqn::ops::cuda::detail
