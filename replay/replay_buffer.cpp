@@ -11,7 +11,8 @@
 namespace mdqn::replay {
 namespace {
 
-constexpr char kMagic[8] = {'M', 'D', 'Q', 'N', 'R', 'P', 'L', '1'};
+// Format 2: compact metadata (derived n-step data, 4-bit flags, narrow actions), float32 priorities.
+constexpr char kMagic[8] = {'M', 'D', 'Q', 'N', 'R', 'P', 'L', '2'};
 
 [[noreturn]] void bad(const std::string& what, const std::string& expected, const std::string& got) {
   throw std::invalid_argument("ReplayBuffer: " + what + " must be " + expected + ", got " + got);
@@ -195,12 +196,10 @@ Batch ReplayBuffer::assemble(const int64_t* slots, const float* weights, int64_t
   auto* w = b.weights.data_ptr<float>();
   b.indices.assign(slots, slots + n);
   for (int64_t i = 0; i < n; ++i) {
-    const int64_t s = slots[i];
-    store_.write_sequence(s, false, obs + i * seq_bytes);
-    store_.write_sequence(s, true, next + i * seq_bytes);
-    act[i] = store_.action(s);
-    rew[i] = store_.nstep_return(s);
-    boot[i] = store_.bootstrap(s);
+    const SequenceStore::Row row = store_.write_row(slots[i], obs + i * seq_bytes, next + i * seq_bytes);
+    act[i] = row.action;
+    rew[i] = row.ret;
+    boot[i] = row.bootstrap;
     w[i] = weights ? weights[i] : 1.f;
   }
   if (device.is_cuda()) {
@@ -283,6 +282,10 @@ void ReplayBuffer::load(const std::string& path) {
   BinaryReader r(path);
   char magic[sizeof(kMagic)];
   r.raw(magic, sizeof(magic), "header");
+  if (std::memcmp(magic, kMagic, sizeof(kMagic) - 1) == 0 && magic[7] != kMagic[7])
+    throw std::runtime_error("ReplayBuffer::load: " + path + " is a replay checkpoint of format " +
+                             std::string(1, magic[7]) + "; this build reads format " + std::string(1, kMagic[7]) +
+                             " only (the buffer layout changed): start from a fresh buffer or an older build");
   if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
     throw std::runtime_error("ReplayBuffer::load: " + path + " is not a replay checkpoint (bad header)");
   const std::string saved = r.str("configuration");
@@ -302,9 +305,24 @@ void ReplayBuffer::load(const std::string& path) {
   rng_ = rng;
 }
 
+std::vector<std::pair<std::string, size_t>> ReplayBuffer::resident_parts() const {
+  auto parts = store_.resident_parts();
+  parts.emplace_back(cfg_.sampler == "uniform" ? "uniform ready bits" : "sum tree (float32 leaves, double sums)",
+                     sampler_->resident_bytes());
+  parts.emplace_back("scratch (uint8 conversion, weights)",
+                     convert_.capacity() + weight_scratch_.capacity() * sizeof(float));
+  // The batch blocks kept for reuse are the buffer's memory too (sized by the batch, not by N).
+  size_t blocks = 0;
+  for (const torch::Tensor* t : {&pair_cache_, &columns_cache_, &actions_cache_})
+    if (t->defined()) blocks += t->storage().nbytes();
+  parts.emplace_back("batch blocks kept for reuse", blocks);
+  return parts;
+}
+
 size_t ReplayBuffer::resident_bytes() const {
-  return store_.resident_bytes() + sampler_->resident_bytes() + convert_.capacity() +
-         weight_scratch_.capacity() * sizeof(float);
+  size_t total = 0;
+  for (const auto& part : resident_parts()) total += part.second;
+  return total;
 }
 
 double annealed_beta(double beta0, int64_t step, int64_t total_steps) {

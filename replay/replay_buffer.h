@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <torch/torch.h>
@@ -83,8 +84,10 @@ class ReplayBuffer {
   /// std::runtime_error naming the first differing setting.
   void load(const std::string& path);
 
-  /// Bytes held by storage, metadata and sampler trees.
+  /// Bytes held by storage, metadata, sampler, scratch and the batch blocks kept for reuse: the sum
+  /// of resident_parts(), each measured from its container's capacity.
   size_t resident_bytes() const;
+  std::vector<std::pair<std::string, size_t>> resident_parts() const;
   const ReplayConfig& config() const { return cfg_; }
   const std::vector<int64_t>& obs_shape() const { return obs_shape_; }
   int64_t sequence_length() const { return sequence_length_; }

@@ -2,23 +2,24 @@
 #include "replay/sampler.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 namespace mdqn::replay {
 
-UniformSampler::UniformSampler(int64_t capacity) : ready_(static_cast<size_t>(capacity), 0) {}
+UniformSampler::UniformSampler(int64_t capacity) : bits_(static_cast<size_t>((capacity + 63) / 64), 0) {}
 
 void UniformSampler::set_ready(int64_t slot) {
-  if (!ready_[slot]) ++count_;
-  ready_[slot] = 1;
+  if (!is_ready(slot)) ++count_;
+  bits_[slot >> 6] |= uint64_t(1) << (slot & 63);
   high_ = std::max(high_, slot + 1);
 }
 
 void UniformSampler::clear(int64_t slot) {
-  if (ready_[slot]) --count_;
-  ready_[slot] = 0;
+  if (is_ready(slot)) --count_;
+  bits_[slot >> 6] &= ~(uint64_t(1) << (slot & 63));
 }
 
 void UniformSampler::sample(int64_t k, double, Rng& rng, int64_t* slots, float* weights) {
@@ -26,7 +27,7 @@ void UniformSampler::sample(int64_t k, double, Rng& rng, int64_t* slots, float* 
   for (int64_t j = 0; j < k; ++j) {
     int64_t s;
     do s = static_cast<int64_t>(rng.below(static_cast<uint64_t>(high_)));
-    while (!ready_[s]);
+    while (!is_ready(s));
     slots[j] = s;
     weights[j] = 1.f;
   }
@@ -35,24 +36,33 @@ void UniformSampler::sample(int64_t k, double, Rng& rng, int64_t* slots, float* 
 void UniformSampler::save(BinaryWriter& w) const {
   w.pod(count_);
   w.pod(high_);
-  w.vec(ready_);
+  w.vec(bits_);
 }
 
 void UniformSampler::load(BinaryReader& r) {
   count_ = r.pod<int64_t>("uniform sampler count");
   high_ = r.pod<int64_t>("uniform sampler range");
-  ready_ = r.vec<uint8_t>("uniform sampler flags", static_cast<int64_t>(ready_.size()));
+  bits_ = r.vec<uint64_t>("uniform sampler flags", static_cast<int64_t>(bits_.size()));
 }
 
-PrioritizedSampler::PrioritizedSampler(int64_t capacity, const PrioritizedOptions& o) : opt_(o), tree_(capacity) {
-  if (o.global_max) min_ = std::make_unique<MinTree>(capacity);
+namespace {
+
+// The one place a leaf value is formed: positive values stay positive and finite in float32.
+double leaf_value(double v) {
+  if (!(v > 0.0)) return 0.0;
+  return SumTree::rounded(std::min(std::max(v, static_cast<double>(FLT_MIN)), static_cast<double>(FLT_MAX)));
 }
+
+}  // namespace
+
+PrioritizedSampler::PrioritizedSampler(int64_t capacity, const PrioritizedOptions& o)
+    : opt_(o), tree_(capacity, o.global_max) {}
 
 void PrioritizedSampler::set_leaf(int64_t slot, double value) {
   const bool was = tree_.get(slot) > 0.0;
-  tree_.set(slot, value);
-  if (min_) min_->set(slot, value > 0.0 ? value : std::numeric_limits<double>::infinity());
-  count_ += (value > 0.0) - static_cast<int64_t>(was);
+  const double leaf = leaf_value(value);
+  tree_.set(slot, leaf);
+  count_ += (leaf > 0.0) - static_cast<int64_t>(was);
 }
 
 void PrioritizedSampler::set_ready(int64_t slot) { set_leaf(slot, std::pow(max_priority_, opt_.alpha)); }
@@ -64,8 +74,8 @@ void PrioritizedSampler::sample(int64_t k, double beta, Rng& rng, int64_t* slots
   // w_i / w_max = (P(i) / P_min)^-beta: the size N and the total cancel. The largest weight belongs
   // to the smallest priority, of the batch or (global_max) of the whole memory.
   double min_leaf = std::numeric_limits<double>::infinity();
-  if (min_) {
-    min_leaf = min_->min();
+  if (opt_.global_max) {
+    min_leaf = tree_.min_positive();
   } else {
     for (int64_t j = 0; j < k; ++j) min_leaf = std::min(min_leaf, tree_.get(slots[j]));
   }
@@ -82,24 +92,23 @@ void PrioritizedSampler::update(const std::vector<int64_t>& slots, const std::ve
 }
 
 void PrioritizedSampler::save(BinaryWriter& w) const {
-  std::vector<double> leaves(static_cast<size_t>(tree_.capacity()));
-  for (int64_t i = 0; i < tree_.capacity(); ++i) leaves[i] = tree_.get(i);
   w.pod(max_priority_);
-  w.vec(leaves);
+  w.vec(tree_.leaves());
 }
 
 void PrioritizedSampler::load(BinaryReader& r) {
   const double max_p = r.pod<double>("max priority");
-  const auto leaves = r.vec<double>("priorities", tree_.capacity());
-  for (double v : leaves)
-    if (!std::isfinite(v) || v < 0.0)
-      throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt priorities");
-  for (int64_t i = 0; i < tree_.capacity(); ++i) set_leaf(i, leaves[i]);
+  const auto leaves = r.vec<float>("priorities", tree_.capacity());
+  for (float v : leaves)
+    if (!std::isfinite(v) || v < 0.f) throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt priorities");
+  if (!std::isfinite(max_p) || max_p <= 0.0)
+    throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt max priority");
+  tree_.assign(leaves);
+  count_ = 0;
+  for (float v : leaves) count_ += v > 0.f;
   max_priority_ = max_p;
 }
 
-size_t PrioritizedSampler::resident_bytes() const {
-  return tree_.resident_bytes() + (min_ ? min_->resident_bytes() : 0);
-}
+size_t PrioritizedSampler::resident_bytes() const { return tree_.resident_bytes(); }
 
 }  // namespace mdqn::replay

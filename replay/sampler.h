@@ -2,7 +2,6 @@
 // Index samplers over the transition slots of a buffer: uniform (the no_per ablation) and proportional
 // prioritized (PER over a SumTree). Both see slots only; storage lives in SequenceStore.
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "replay/binary_io.h"
@@ -37,16 +36,16 @@ class UniformSampler final : public Sampler {
   explicit UniformSampler(int64_t capacity);
   void set_ready(int64_t slot) override;
   void clear(int64_t slot) override;
-  bool is_ready(int64_t slot) const override { return ready_[slot] != 0; }
+  bool is_ready(int64_t slot) const override { return (bits_[slot >> 6] >> (slot & 63)) & 1; }
   int64_t size() const override { return count_; }
   void sample(int64_t k, double beta, Rng& rng, int64_t* slots, float* weights) override;
   void update(const std::vector<int64_t>&, const std::vector<double>&) override {}
   void save(BinaryWriter& w) const override;
   void load(BinaryReader& r) override;
-  size_t resident_bytes() const override { return ready_.capacity(); }
+  size_t resident_bytes() const override { return bits_.capacity() * sizeof(uint64_t); }
 
  private:
-  std::vector<uint8_t> ready_;
+  std::vector<uint64_t> bits_;  // one ready bit per slot (a byte per slot was 1 % of a 100-byte transition)
   int64_t count_ = 0;
   int64_t high_ = 0;  // one past the highest slot ever made ready
 };
@@ -62,6 +61,8 @@ struct PrioritizedOptions {
 /// transitions enter at max_p^alpha, max_p being the largest raw p seen so far (1 initially;
 /// kept in raw units so alpha is applied once). Sampling is stratified; the IS weight of slot i is
 /// (size * P(i))^-beta divided by the batch maximum or by the global maximum (from the min leaf).
+/// Leaves are float32 (SumTree::rounded): a positive leaf is clamped to [FLT_MIN, FLT_MAX] first, so
+/// a ready slot never rounds to 0 and a huge |delta| saturates instead of failing.
 class PrioritizedSampler final : public Sampler {
  public:
   PrioritizedSampler(int64_t capacity, const PrioritizedOptions& o);
@@ -84,8 +85,7 @@ class PrioritizedSampler final : public Sampler {
   void set_leaf(int64_t slot, double value);
 
   PrioritizedOptions opt_;
-  SumTree tree_;
-  std::unique_ptr<MinTree> min_;  // only for global_max
+  SumTree tree_;  // tracks its smallest positive leaf only for global_max
   double max_priority_ = 1.0;
   int64_t count_ = 0;
 };

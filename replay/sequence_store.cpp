@@ -1,4 +1,5 @@
-// Ring storage of observations and transitions, with sequence reconstruction (see sequence_store.h).
+// Ring storage of observations and compact transition metadata, with sequence reconstruction
+// (see sequence_store.h).
 #include "replay/sequence_store.h"
 
 #include <algorithm>
@@ -15,55 +16,117 @@ SequenceStore::SequenceStore(const Options& o)
     throw std::invalid_argument("SequenceStore: invalid options (capacity " + std::to_string(o.capacity) +
                                 ", obs_bytes " + std::to_string(o.obs_bytes) + ", T " +
                                 std::to_string(o.sequence_length) + ", n_step " + std::to_string(o.n_step) + ")");
-  const auto n = static_cast<size_t>(o.capacity);
   obs_ring_.assign(static_cast<size_t>(ring_slots_ * o.obs_bytes), 0);
-  first_slots_ = 16;
-  first_ring_.assign(static_cast<size_t>(first_slots_ * o.obs_bytes), 0);
-  action_.assign(n, 0);
-  reward_.assign(n, 0.f);
-  return_.assign(n, 0.f);
-  bootstrap_.assign(n, 0.f);
-  step_.assign(n, 0);
-  serial_.assign(n, 0);
-  nstep_len_.assign(n, 0);
-  flags_.assign(n, 0);
+  flags_.assign(static_cast<size_t>((ring_slots_ + 1) / 2), 0);
+  reward_.assign(static_cast<size_t>(o.capacity), 0.f);
+  actions_.assign(static_cast<size_t>(o.capacity), 0);
+  first_key_.assign(16, 0);
+  first_obs_.assign(static_cast<size_t>(16 * o.obs_bytes), 0);
+}
+
+void SequenceStore::set_flags(int64_t g, uint8_t f) {
+  const int64_t r = g % ring_slots_;
+  const int shift = static_cast<int>(r & 1) * 4;
+  flags_[r >> 1] = static_cast<uint8_t>((flags_[r >> 1] & ~(15 << shift)) | ((f & 15) << shift));
+}
+
+int64_t SequenceStore::action_at(int64_t slot) const {
+  const uint8_t* p = &actions_[static_cast<size_t>(slot * action_width_)];
+  if (action_width_ == 1) return *p;
+  if (action_width_ == 2) {
+    uint16_t v;
+    std::memcpy(&v, p, 2);
+    return v;
+  }
+  uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+
+void SequenceStore::set_action(int64_t slot, int64_t action) {
+  // One byte covers every env here (<= 256 actions); a larger action widens the array once, so no
+  // action count has to be configured and nothing is ever truncated.
+  const int64_t need = action < 256 ? 1 : action < 65536 ? 2 : 4;
+  if (need > action_width_) {
+    std::vector<uint8_t> wide(static_cast<size_t>(opt_.capacity * need), 0);
+    for (int64_t s = 0; s < opt_.capacity; ++s) {
+      const auto v = static_cast<uint32_t>(action_at(s));
+      std::memcpy(&wide[static_cast<size_t>(s * need)], &v, static_cast<size_t>(need));  // little-endian
+    }
+    actions_.swap(wide);
+    action_width_ = need;
+  }
+  const auto v = static_cast<uint32_t>(action);
+  std::memcpy(&actions_[static_cast<size_t>(slot * action_width_)], &v, static_cast<size_t>(action_width_));
+}
+
+void SequenceStore::push_first(int64_t g0, const uint8_t* obs) {
+  // Episodes none of whose transitions is stored any more are dropped: the front entry is dead once
+  // the next episode starts at or before the oldest stored transition.
+  const int64_t slots = static_cast<int64_t>(first_key_.size());
+  const int64_t oldest = std::max<int64_t>(0, added_ - opt_.capacity);
+  while (first_count_ >= 2 && first_key_[(first_head_ + 1) % slots] <= oldest) {
+    first_head_ = (first_head_ + 1) % slots;
+    --first_count_;
+  }
+  if (first_count_ == slots) {
+    // Grow by 1/8 (not 2x): the ring's slack is resident memory, and growth is rare after the fill.
+    const int64_t grown = slots + std::max<int64_t>(16, slots / 8);
+    std::vector<int64_t> keys(static_cast<size_t>(grown), 0);
+    std::vector<uint8_t> data(static_cast<size_t>(grown * opt_.obs_bytes), 0);
+    for (int64_t i = 0; i < first_count_; ++i) {
+      const int64_t from = (first_head_ + i) % slots;
+      keys[i] = first_key_[from];
+      std::memcpy(&data[i * opt_.obs_bytes], &first_obs_[from * opt_.obs_bytes], opt_.obs_bytes);
+    }
+    first_key_.swap(keys);
+    first_obs_.swap(data);
+    first_head_ = 0;
+  }
+  const int64_t n = static_cast<int64_t>(first_key_.size());
+  const int64_t at = (first_head_ + first_count_) % n;
+  first_key_[at] = g0;
+  std::memcpy(&first_obs_[at * opt_.obs_bytes], obs, opt_.obs_bytes);
+  ++first_count_;
+}
+
+const uint8_t* SequenceStore::first_obs(int64_t g0) const {
+  // Keys ascend from the head: binary search over the logical positions.
+  const int64_t n = static_cast<int64_t>(first_key_.size());
+  int64_t lo = 0, hi = first_count_;
+  while (lo < hi) {
+    const int64_t mid = (lo + hi) / 2;
+    if (first_key_[(first_head_ + mid) % n] < g0)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  const int64_t at = (first_head_ + lo) % n;
+  if (lo == first_count_ || first_key_[at] != g0)
+    throw std::logic_error("SequenceStore: no first observation for the episode starting at transition " +
+                           std::to_string(g0));
+  return &first_obs_[at * opt_.obs_bytes];
 }
 
 ReadyRange SequenceStore::begin_episode(const uint8_t* first_obs) {
   ReadyRange released;
   if (open_ && episode_len_ == 0) {
-    // An episode that never got a transition is simply restarted in place.
-    std::memcpy(&first_ring_[((episodes_ - 1) % first_slots_) * opt_.obs_bytes], first_obs, opt_.obs_bytes);
+    // An episode that never got a transition is simply restarted in place (newest entry).
+    const int64_t at = (first_head_ + first_count_ - 1) % static_cast<int64_t>(first_key_.size());
+    std::memcpy(&first_obs_[at * opt_.obs_bytes], first_obs, opt_.obs_bytes);
     return released;
   }
   if (open_) {
-    // Every transition whose n-step window reaches the cut one is (re)computed with the flag set,
-    // including the one that was already ready.
-    flags_[(added_ - 1) % opt_.capacity] |= kTruncated;
-    released = finalize_pending(std::max(added_ - episode_len_, added_ - opt_.n_step), added_);
+    // Every transition whose n-step window reaches the cut one sees the flag when it is sampled;
+    // the not yet ready ones become ready now.
+    set_flags(added_ - 1, flags(added_ - 1) | kTruncated);
+    released = mark_ready(std::max(added_ - episode_len_, added_ - opt_.n_step), added_);
   }
-  const int64_t serial = episodes_;
-  // Oldest episode still referenced: the one of the oldest stored transition.
-  const int64_t oldest = added_ > 0 ? serial_[std::max<int64_t>(0, added_ - opt_.capacity) % opt_.capacity] : serial;
-  if (serial - oldest + 1 > first_slots_) grow_first_ring(serial - oldest + 1);
-  std::memcpy(&first_ring_[(serial % first_slots_) * opt_.obs_bytes], first_obs, opt_.obs_bytes);
+  push_first(added_, first_obs);
   ++episodes_;
   episode_len_ = 0;
   open_ = true;
   return released;
-}
-
-void SequenceStore::grow_first_ring(int64_t needed) {
-  int64_t slots = first_slots_;
-  while (slots < needed) slots *= 2;
-  std::vector<uint8_t> grown(static_cast<size_t>(slots * opt_.obs_bytes), 0);
-  // Every live serial e keeps its o_0: re-place e from e mod old to e mod new.
-  const int64_t last = episodes_ - 1;
-  for (int64_t e = std::max<int64_t>(0, last - first_slots_ + 1); e <= last; ++e)
-    std::memcpy(&grown[(e % slots) * opt_.obs_bytes], &first_ring_[(e % first_slots_) * opt_.obs_bytes],
-                opt_.obs_bytes);
-  first_ring_.swap(grown);
-  first_slots_ = slots;
 }
 
 ReadyRange SequenceStore::add(int64_t action, double reward, const uint8_t* next_obs, bool terminated, bool truncated,
@@ -75,72 +138,79 @@ ReadyRange SequenceStore::add(int64_t action, double reward, const uint8_t* next
   const int64_t g = added_;
   const int64_t s = g % opt_.capacity;
   std::memcpy(&obs_ring_[(g % ring_slots_) * opt_.obs_bytes], next_obs, opt_.obs_bytes);
-  action_[s] = static_cast<int32_t>(action);
+  set_action(s, action);
   reward_[s] = static_cast<float>(reward);
-  return_[s] = 0.f;
-  bootstrap_[s] = 0.f;
-  step_[s] = static_cast<int32_t>(episode_len_);
-  serial_[s] = episodes_ - 1;
-  nstep_len_[s] = 0;
-  flags_[s] = static_cast<uint8_t>((terminated ? kTerminated : 0) | (truncated ? kTruncated : 0));
+  set_flags(g, static_cast<uint8_t>((terminated ? kTerminated : 0) | (truncated ? kTruncated : 0) |
+                                    (episode_len_ == 0 ? kFirst : 0)));
   ++added_;
   ++episode_len_;
   *slot = s;
   const int64_t episode_start = g - (episode_len_ - 1);
   if (terminated || truncated) {
     open_ = false;
-    return finalize_pending(std::max(episode_start, g - opt_.n_step + 1), g + 1);
+    return mark_ready(std::max(episode_start, g - opt_.n_step + 1), g + 1);
   }
   const int64_t due = g - opt_.n_step + 1;  // its n-th reward has just arrived
-  if (due >= episode_start) return finalize_pending(due, due + 1);
+  if (due >= episode_start) return mark_ready(due, due + 1);
   return {};
 }
 
-ReadyRange SequenceStore::finalize_pending(int64_t begin, int64_t end) {
-  for (int64_t g = begin; g < end; ++g) finalize(g);
+ReadyRange SequenceStore::mark_ready(int64_t begin, int64_t end) {
+  for (int64_t g = begin; g < end; ++g) set_flags(g, flags(g) | kReady);
   return {begin, end};
 }
 
-void SequenceStore::finalize(int64_t g) {
+bool SequenceStore::ready(int64_t slot) const {
+  return slot >= 0 && slot < stored() && (flags(global_of(slot)) & kReady);
+}
+
+SequenceStore::Row SequenceStore::row_of(int64_t g) const {
+  // Same arithmetic (double accumulation, then one float rounding) as storing it at ready time.
+  Row row;
+  row.action = action_at(g % opt_.capacity);
   double ret = 0.0, discount = 1.0;
-  int64_t k = 0;
-  uint8_t last_flags = 0;
-  for (int64_t j = g;; ++j) {
-    const int64_t s = j % opt_.capacity;
-    ret += discount * reward_[s];
+  uint8_t last = 0;
+  for (int64_t j = g; j < added_; ++j) {
+    ret += discount * static_cast<double>(reward_[j % opt_.capacity]);
     discount *= opt_.gamma;
-    ++k;
-    last_flags = flags_[s];
-    if ((last_flags & (kTerminated | kTruncated)) || k == opt_.n_step) break;
+    ++row.k;
+    last = flags(j);
+    if ((last & (kTerminated | kTruncated)) || row.k == opt_.n_step) break;
   }
   double boot = discount;
-  if (last_flags & kTerminated)
+  if (last & kTerminated)
     boot = 0.0;
-  else if ((last_flags & kTruncated) && !opt_.bootstrap_truncated)
+  else if ((last & kTruncated) && !opt_.bootstrap_truncated)
     boot = 0.0;
-  const int64_t s = g % opt_.capacity;
-  return_[s] = static_cast<float>(ret);
-  bootstrap_[s] = static_cast<float>(boot);
-  nstep_len_[s] = static_cast<int16_t>(k);
-  flags_[s] |= kReady;
+  row.ret = static_cast<float>(ret);
+  row.bootstrap = static_cast<float>(boot);
+  return row;
 }
 
-const uint8_t* SequenceStore::obs_ptr(int64_t episode_start, int64_t serial, int64_t i) const {
-  if (i == 0) return &first_ring_[(serial % first_slots_) * opt_.obs_bytes];
-  return &obs_ring_[((episode_start + i - 1) % ring_slots_) * opt_.obs_bytes];
+SequenceStore::Row SequenceStore::write_row(int64_t slot, uint8_t* obs, uint8_t* next) const {
+  const int64_t g = global_of(slot);
+  const Row row = row_of(g);
+  // t is needed exactly only when t < W (then o_0 or padding enters a window); W stands for "W or
+  // more". The flags of g-W+1..g are never overwritten (flag ring of N+W).
+  int64_t t = window_;
+  for (int64_t i = 0; i < window_ && i <= g; ++i)
+    if (flags(g - i) & kFirst) {
+      t = i;
+      break;
+    }
+  write_window(g, t, 0, obs);
+  write_window(g, t, row.k, next);
+  return row;
 }
 
-void SequenceStore::write_sequence(int64_t slot, bool next, uint8_t* dst) const {
+void SequenceStore::write_window(int64_t g, int64_t t, int64_t m, uint8_t* dst) const {
+  // The window ends at o_j, j = t + m. Observation o_i (i >= 1) lies at ring slot g - t + i - 1,
+  // which for the window's positions does not depend on t: slot g - 1 + m - (T - 1) + p.
   const int64_t ob = opt_.obs_bytes;
   const int64_t T = opt_.sequence_length;
-  // Global number of the transition in `slot`: the newest g < added_ with g mod N == slot.
-  const int64_t g = added_ - 1 - ((added_ - 1 - slot) % opt_.capacity);
-  const int64_t t = step_[slot];
-  const int64_t episode_start = g - t;
-  const int64_t serial = serial_[slot];
-  const int64_t j = next ? t + nstep_len_[slot] : t;  // index of the last observation in the episode
+  const int64_t j = t + m;
   if (window_ == 1) {
-    const uint8_t* src = obs_ptr(episode_start, serial, j);
+    const uint8_t* src = j == 0 ? first_obs(g - t) : &obs_ring_[((g - 1 + m) % ring_slots_) * ob];
     for (int64_t p = 0; p < T; ++p) std::memcpy(dst + p * ob, src, ob);
     return;
   }
@@ -152,26 +222,26 @@ void SequenceStore::write_sequence(int64_t slot, bool next, uint8_t* dst) const 
     std::memset(dst, 0, pad * ob);
     p = pad;
   }
-  const uint8_t* first = obs_ptr(episode_start, serial, 0);
-  for (; p <= pad && p < T; ++p) {
-    if (p == pad && j - (T - 1) + p > 0) break;  // window starts after o_0
-    std::memcpy(dst + p * ob, first, ob);
+  if (j <= T - 1) {  // o_0 is in the window, at position pad (and before it when repeating)
+    const uint8_t* first = first_obs(g - t);
+    for (; p <= pad; ++p) std::memcpy(dst + p * ob, first, ob);
   }
   if (p >= T) return;
-  const int64_t lo = j - (T - 1) + p;  // first observation index >= 1 still to copy
   int64_t count = T - p;
-  int64_t ring = (episode_start + lo - 1) % ring_slots_;
+  const int64_t ring = (g - 1 + m - (T - 1) + p) % ring_slots_;
   const int64_t run = std::min(count, ring_slots_ - ring);
   std::memcpy(dst + p * ob, &obs_ring_[ring * ob], run * ob);
   count -= run;
   if (count > 0) std::memcpy(dst + (p + run) * ob, obs_ring_.data(), count * ob);
 }
 
-size_t SequenceStore::resident_bytes() const {
-  return obs_ring_.capacity() + first_ring_.capacity() + action_.capacity() * sizeof(int32_t) +
-         (reward_.capacity() + return_.capacity() + bootstrap_.capacity()) * sizeof(float) +
-         step_.capacity() * sizeof(int32_t) + serial_.capacity() * sizeof(int64_t) +
-         nstep_len_.capacity() * sizeof(int16_t) + flags_.capacity();
+std::vector<std::pair<std::string, size_t>> SequenceStore::resident_parts() const {
+  return {{"observation ring", obs_ring_.capacity()},
+          {"first observations (o_0 of live episodes)", first_obs_.capacity()},
+          {"first-observation keys", first_key_.capacity() * sizeof(int64_t)},
+          {"rewards (float32)", reward_.capacity() * sizeof(float)},
+          {"actions", actions_.capacity()},
+          {"flags (4 bits)", flags_.capacity()}};
 }
 
 void SequenceStore::save(BinaryWriter& w) const {
@@ -179,17 +249,22 @@ void SequenceStore::save(BinaryWriter& w) const {
   w.pod(episodes_);
   w.pod(episode_len_);
   w.pod<uint8_t>(open_ ? 1 : 0);
-  w.pod(first_slots_);
+  w.pod(action_width_);
   w.vec(obs_ring_);
-  w.vec(first_ring_);
-  w.vec(action_);
-  w.vec(reward_);
-  w.vec(return_);
-  w.vec(bootstrap_);
-  w.vec(step_);
-  w.vec(serial_);
-  w.vec(nstep_len_);
   w.vec(flags_);
+  w.vec(reward_);
+  w.vec(actions_);
+  // First observations in start order (the ring's layout is not part of the state).
+  const int64_t n = static_cast<int64_t>(first_key_.size());
+  std::vector<int64_t> keys(static_cast<size_t>(first_count_));
+  std::vector<uint8_t> data(static_cast<size_t>(first_count_ * opt_.obs_bytes));
+  for (int64_t i = 0; i < first_count_; ++i) {
+    const int64_t from = (first_head_ + i) % n;
+    keys[i] = first_key_[from];
+    std::memcpy(&data[i * opt_.obs_bytes], &first_obs_[from * opt_.obs_bytes], opt_.obs_bytes);
+  }
+  w.vec(keys);
+  w.vec(data);
 }
 
 void SequenceStore::load(BinaryReader& r) {
@@ -198,19 +273,27 @@ void SequenceStore::load(BinaryReader& r) {
   episodes_ = r.pod<int64_t>("episode counter");
   episode_len_ = r.pod<int64_t>("episode length");
   open_ = r.pod<uint8_t>("episode flag") != 0;
-  first_slots_ = r.pod<int64_t>("first-observation slots");
-  if (added_ < 0 || episodes_ < 0 || episode_len_ < 0 || first_slots_ < 1)
+  action_width_ = r.pod<int64_t>("action width");
+  if (added_ < 0 || episodes_ < 0 || episode_len_ < 0 || episode_len_ > added_ ||
+      (action_width_ != 1 && action_width_ != 2 && action_width_ != 4))
     throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt counters");
   obs_ring_ = r.vec<uint8_t>("observation ring", ring_slots_ * opt_.obs_bytes);
-  first_ring_ = r.vec<uint8_t>("first observations", first_slots_ * opt_.obs_bytes);
-  action_ = r.vec<int32_t>("actions", n);
+  flags_ = r.vec<uint8_t>("flags", (ring_slots_ + 1) / 2);
   reward_ = r.vec<float>("rewards", n);
-  return_ = r.vec<float>("n-step returns", n);
-  bootstrap_ = r.vec<float>("bootstrap factors", n);
-  step_ = r.vec<int32_t>("episode steps", n);
-  serial_ = r.vec<int64_t>("episode serials", n);
-  nstep_len_ = r.vec<int16_t>("n-step lengths", n);
-  flags_ = r.vec<uint8_t>("flags", n);
+  actions_ = r.vec<uint8_t>("actions", n * action_width_);
+  auto keys = r.vec<int64_t>("first-observation keys");
+  auto data = r.vec<uint8_t>("first observations", static_cast<int64_t>(keys.size()) * opt_.obs_bytes);
+  if ((episodes_ > 0 && keys.empty()) || !std::is_sorted(keys.begin(), keys.end()) ||
+      (!keys.empty() && (keys.front() < 0 || keys.back() > added_)))
+    throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt first-observation keys");
+  first_count_ = static_cast<int64_t>(keys.size());
+  first_head_ = 0;
+  // Fresh vectors of the exact size (resize() may over-allocate, and the slack would be resident).
+  const int64_t slots = std::max<int64_t>(16, first_count_);
+  first_key_.assign(static_cast<size_t>(slots), 0);
+  first_obs_.assign(static_cast<size_t>(slots * opt_.obs_bytes), 0);
+  std::copy(keys.begin(), keys.end(), first_key_.begin());
+  std::copy(data.begin(), data.end(), first_obs_.begin());
 }
 
 }  // namespace mdqn::replay

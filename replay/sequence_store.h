@@ -2,6 +2,8 @@
 // Observation storage for full-state-sequence replay: every observation is stored once in a ring, and
 // the length-T state sequences of any stored transition are rebuilt from it at sample time.
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "replay/binary_io.h"
@@ -16,20 +18,26 @@ struct ReadyRange {
   int64_t end = 0;
 };
 
-/// Layout (N = capacity, W = T, or 1 in last_state mode):
+/// Layout (N = capacity, W = T, or 1 in last_state mode; g = global transition number):
 ///
-///   transition slots   g mod N      action, r_t, flags, step t in episode, episode serial, n-step data
 ///   observation ring   g mod (N+W)  o_{t+1} of transition g (the "next" observation)
-///   first observations e mod E      o_0 of episode e (E grows to the number of live episodes)
+///   flags (4 bits)     g mod (N+W)  terminated, truncated, first step of its episode, ready
+///   rewards (float32)  g mod N      r_t
+///   actions            g mod N      a_t in 1, 2 or 4 bytes (widened once when a larger action arrives)
+///   first observations              o_0 of every live episode, keyed by its first transition g0
 ///
 ///   episode e:   o_0 ──a_0──> o_1 ──a_1──> o_2 ... o_L       (o_0 in the first-observation ring,
-///   transitions:  g0=s        s+1          ...  s+L-1         o_i, i >= 1, at ring slot (s+i-1) mod (N+W))
+///   transitions:  g0          g0+1         ...  g0+L-1        o_i, i >= 1, at ring slot (g0+i-1) mod (N+W))
 ///
-/// s_t of transition g = [o_{t-T+1} .. o_t] of its own episode, positions before o_0 padded with
-/// o_0 (repeat) or zeros. Transition g's sequences reach back at most W-1 observations, all newer
-/// than transition g-W, so a ring of N+W observations never hands out overwritten data, and the
-/// per-transition episode serial keeps every sequence inside one episode. With n-step returns,
-/// transition g becomes ready once g+n-1 is stored or its episode has ended.
+/// Metadata is kept minimal because for 100-byte vectors it would otherwise rival the observations:
+/// the step t within the episode is found by scanning the "first step" flags back at most W-1
+/// transitions (only t < W changes a sequence), and the n-step return, bootstrap factor and length
+/// are recomputed from rewards and flags when a row is sampled (at most n reads, bit-identical to
+/// computing them once). s_t of transition g = [o_{t-T+1} .. o_t] of its own episode, positions
+/// before o_0 padded with o_0 (repeat) or zeros. Transition g's sequences reach back at most W-1
+/// observations (and flags), all newer than transition g-W, so rings of N+W never hand out
+/// overwritten data. With n-step returns, transition g becomes ready once g+n-1 is stored or its
+/// episode has ended.
 class SequenceStore {
  public:
   struct Options {
@@ -43,6 +51,14 @@ class SequenceStore {
     bool bootstrap_truncated = false;
   };
 
+  /// What a sampled row carries besides its sequences.
+  struct Row {
+    int64_t action = 0;
+    float ret = 0.f;        ///< n-step discounted return sum_{i<k} gamma^i r_{t+i}
+    float bootstrap = 0.f;  ///< gamma^k when the target bootstraps from s_{t+k}, else 0
+    int64_t k = 0;          ///< n-step length (< n when the episode ends first)
+  };
+
   explicit SequenceStore(const Options& o);
 
   /// Starts an episode with o_0 (obs_bytes bytes). An episode still open with at least one
@@ -50,54 +66,58 @@ class SequenceStore {
   /// data it changed are returned (some may have been ready already).
   ReadyRange begin_episode(const uint8_t* first_obs);
   /// Stores transition (a_t, r_t, o_{t+1}) of the open episode in slot `*slot` (evicting the
-  /// transition stored there). Throws std::logic_error when no episode is open.
+  /// transition stored there). action in [0, 2^31). Throws std::logic_error when no episode is open.
   ReadyRange add(int64_t action, double reward, const uint8_t* next_obs, bool terminated, bool truncated,
                  int64_t* slot);
 
-  /// Writes the T x obs_bytes bytes of s_t (next = false) or s_{t+k} (next = true; k = n-step
-  /// length) of the transition in `slot`. Precondition: the slot holds a ready transition.
-  void write_sequence(int64_t slot, bool next, uint8_t* dst) const;
+  /// Writes the T x obs_bytes bytes of s_t to `obs` and of s_{t+k} to `next` for the transition in
+  /// `slot`, and returns its row data. Precondition: the slot holds a ready transition.
+  Row write_row(int64_t slot, uint8_t* obs, uint8_t* next) const;
 
   int64_t capacity() const { return opt_.capacity; }
   int64_t stored() const { return added_ < opt_.capacity ? added_ : opt_.capacity; }
   int64_t total_added() const { return added_; }
   bool episode_open() const { return open_; }
-  int64_t action(int64_t slot) const { return action_[slot]; }
-  /// n-step discounted return sum_{i<k} gamma^i r_{t+i}.
-  float nstep_return(int64_t slot) const { return return_[slot]; }
-  /// gamma^k when the target bootstraps from s_{t+k}, else 0.
-  float bootstrap(int64_t slot) const { return bootstrap_[slot]; }
   /// Whether slot holds a stored transition whose n-step data is final.
-  bool ready(int64_t slot) const { return slot >= 0 && slot < stored() && (flags_[slot] & kReady); }
-  size_t resident_bytes() const;
+  bool ready(int64_t slot) const;
+  /// Bytes held, per container (capacity() x element size), so the sum cannot drift from reality.
+  std::vector<std::pair<std::string, size_t>> resident_parts() const;
 
   void save(BinaryWriter& w) const;
   /// Restores what save() wrote; the options must match (checked by the caller).
   void load(BinaryReader& r);
 
  private:
-  static constexpr uint8_t kTerminated = 1, kTruncated = 2, kReady = 4;
+  static constexpr uint8_t kTerminated = 1, kTruncated = 2, kFirst = 4, kReady = 8;
 
-  ReadyRange finalize_pending(int64_t begin, int64_t end);
-  void finalize(int64_t g);
-  const uint8_t* obs_ptr(int64_t episode_start, int64_t serial, int64_t i) const;
-  void grow_first_ring(int64_t needed);
+  uint8_t flags(int64_t g) const {
+    const int64_t r = g % ring_slots_;
+    return static_cast<uint8_t>((flags_[r >> 1] >> ((r & 1) * 4)) & 15);
+  }
+  void set_flags(int64_t g, uint8_t f);
+  int64_t global_of(int64_t slot) const { return added_ - 1 - ((added_ - 1 - slot) % opt_.capacity); }
+  int64_t action_at(int64_t slot) const;
+  void set_action(int64_t slot, int64_t action);
+  ReadyRange mark_ready(int64_t begin, int64_t end);
+  Row row_of(int64_t g) const;
+  void write_window(int64_t g, int64_t t, int64_t m, uint8_t* dst) const;
+  const uint8_t* first_obs(int64_t g0) const;
+  void push_first(int64_t g0, const uint8_t* obs);
 
   Options opt_;
   int64_t window_;      // W: T, or 1 in last_state mode
   int64_t ring_slots_;  // N + W
   std::vector<uint8_t> obs_ring_;
-  std::vector<uint8_t> first_ring_;
-  int64_t first_slots_ = 0;
-  // Per transition slot (struct of arrays, kept small: metadata dominates for small vectors).
-  std::vector<int32_t> action_;
-  std::vector<float> reward_, return_, bootstrap_;
-  std::vector<int32_t> step_;       // t: index of the transition within its episode
-  std::vector<int64_t> serial_;     // episode serial
-  std::vector<int16_t> nstep_len_;  // k <= n_step
-  std::vector<uint8_t> flags_;
+  std::vector<uint8_t> flags_;  // two 4-bit flag sets per byte
+  std::vector<float> reward_;
+  std::vector<uint8_t> actions_;  // action_width_ bytes per slot
+  int64_t action_width_ = 1;
+  // First observations: a ring of live episodes in start order (keys ascending from first_head_).
+  std::vector<uint8_t> first_obs_;
+  std::vector<int64_t> first_key_;
+  int64_t first_head_ = 0, first_count_ = 0;
   int64_t added_ = 0;     // transitions ever added (G)
-  int64_t episodes_ = 0;  // episode serials handed out
+  int64_t episodes_ = 0;  // episodes ever begun
   int64_t episode_len_ = 0;
   bool open_ = false;
 };

@@ -1,12 +1,17 @@
-// Sum and min trees over double leaves (see sum_tree.h).
+// Blocked sum tree over float32 leaves with double sums (see sum_tree.h).
 #include "replay/sum_tree.h"
 
+#include <algorithm>
+#include <cfloat>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace mdqn::replay {
 namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
 
 int64_t round_up_pow2(int64_t n) {
   int64_t p = 1;
@@ -14,38 +19,71 @@ int64_t round_up_pow2(int64_t n) {
   return p;
 }
 
-void check_capacity(const char* who, int64_t capacity) {
-  if (capacity < 1)
-    throw std::invalid_argument(std::string(who) + ": capacity must be >= 1, got " + std::to_string(capacity));
-}
-
-void check_index(const char* who, int64_t i, int64_t capacity) {
-  if (i < 0 || i >= capacity)
-    throw std::invalid_argument(std::string(who) + ": index must be in [0, " + std::to_string(capacity) + "), got " +
-                                std::to_string(i));
+void check_value(int64_t i, double p) {
+  if (!std::isfinite(p) || p < 0.0 || p > static_cast<double>(FLT_MAX))
+    throw std::invalid_argument("SumTree::set: priority must be finite and >= 0 (and <= FLT_MAX: float32 leaves), got " +
+                                std::to_string(p) + " at index " + std::to_string(i));
 }
 
 }  // namespace
 
-SumTree::SumTree(int64_t capacity) : capacity_(capacity), base_(0) {
-  check_capacity("SumTree", capacity);
-  base_ = round_up_pow2(capacity);
+SumTree::SumTree(int64_t capacity, bool track_min) : capacity_(capacity), base_(0) {
+  if (capacity < 1)
+    throw std::invalid_argument("SumTree: capacity must be >= 1, got " + std::to_string(capacity));
+  base_ = round_up_pow2((capacity + kBlock - 1) / kBlock);
+  leaves_.assign(static_cast<size_t>(capacity), 0.f);
   nodes_.assign(static_cast<size_t>(2 * base_), 0.0);
+  if (track_min) min_nodes_.assign(static_cast<size_t>(2 * base_), kInf);
+}
+
+void SumTree::refresh_block(int64_t block) {
+  // Recomputed from the leaves in index order (find() accumulates in the same order), so a block sum
+  // is exactly the sum its scan reaches and no error accumulates over updates.
+  const int64_t lo = block * kBlock, hi = std::min(capacity_, lo + kBlock);
+  double sum = 0.0;
+  float mn = kInf;
+  for (int64_t i = lo; i < hi; ++i) {
+    sum += static_cast<double>(leaves_[i]);
+    if (leaves_[i] > 0.f) mn = std::min(mn, leaves_[i]);
+  }
+  int64_t node = base_ + block;
+  nodes_[node] = sum;
+  for (node >>= 1; node >= 1; node >>= 1) nodes_[node] = nodes_[2 * node] + nodes_[2 * node + 1];
+  if (min_nodes_.empty()) return;
+  node = base_ + block;
+  min_nodes_[node] = mn;
+  for (node >>= 1; node >= 1; node >>= 1) min_nodes_[node] = std::min(min_nodes_[2 * node], min_nodes_[2 * node + 1]);
 }
 
 void SumTree::set(int64_t i, double p) {
-  check_index("SumTree::set", i, capacity_);
-  if (!std::isfinite(p) || p < 0.0)
-    throw std::invalid_argument("SumTree::set: priority must be finite and >= 0, got " + std::to_string(p) +
-                                " at index " + std::to_string(i));
-  int64_t node = base_ + i;
-  nodes_[node] = p;
-  for (node >>= 1; node >= 1; node >>= 1) nodes_[node] = nodes_[2 * node] + nodes_[2 * node + 1];
+  if (i < 0 || i >= capacity_)
+    throw std::invalid_argument("SumTree::set: index must be in [0, " + std::to_string(capacity_) + "), got " +
+                                std::to_string(i));
+  check_value(i, p);
+  leaves_[i] = static_cast<float>(p);
+  refresh_block(i / kBlock);
 }
 
 double SumTree::get(int64_t i) const {
-  check_index("SumTree::get", i, capacity_);
-  return nodes_[base_ + i];
+  if (i < 0 || i >= capacity_)
+    throw std::invalid_argument("SumTree::get: index must be in [0, " + std::to_string(capacity_) + "), got " +
+                                std::to_string(i));
+  return static_cast<double>(leaves_[i]);
+}
+
+void SumTree::assign(const std::vector<float>& leaves) {
+  if (static_cast<int64_t>(leaves.size()) != capacity_)
+    throw std::invalid_argument("SumTree::assign: expected " + std::to_string(capacity_) + " leaves, got " +
+                                std::to_string(leaves.size()));
+  for (size_t i = 0; i < leaves.size(); ++i) check_value(static_cast<int64_t>(i), leaves[i]);
+  leaves_ = leaves;
+  const int64_t blocks = (capacity_ + kBlock - 1) / kBlock;
+  for (int64_t b = 0; b < blocks; ++b) refresh_block(b);
+}
+
+double SumTree::min_positive() const {
+  if (min_nodes_.empty()) throw std::logic_error("SumTree::min_positive: the tree was built without track_min");
+  return static_cast<double>(min_nodes_[1]);
 }
 
 int64_t SumTree::find(double u) const {
@@ -66,7 +104,17 @@ int64_t SumTree::find(double u) const {
       node = left + 1;
     }
   }
-  return node - base_;
+  // Scan the block; if rounding carried u past its last leaf, the last positive leaf is the answer.
+  const int64_t lo = (node - base_) * kBlock, hi = std::min(capacity_, lo + kBlock);
+  double acc = 0.0;
+  int64_t last_positive = lo;
+  for (int64_t i = lo; i < hi; ++i) {
+    if (leaves_[i] <= 0.f) continue;
+    acc += static_cast<double>(leaves_[i]);
+    last_positive = i;
+    if (u < acc) return i;
+  }
+  return last_positive;
 }
 
 void SumTree::sample_stratified(int64_t k, Rng& rng, int64_t* out) const {
@@ -74,26 +122,6 @@ void SumTree::sample_stratified(int64_t k, Rng& rng, int64_t* out) const {
   if (!(total > 0.0)) throw std::logic_error("SumTree::sample_stratified: the tree is empty (total priority is 0)");
   const double segment = total / static_cast<double>(k);
   for (int64_t j = 0; j < k; ++j) out[j] = find((static_cast<double>(j) + rng.uniform01()) * segment);
-}
-
-MinTree::MinTree(int64_t capacity) : capacity_(capacity), base_(0) {
-  check_capacity("MinTree", capacity);
-  base_ = round_up_pow2(capacity);
-  nodes_.assign(static_cast<size_t>(2 * base_), std::numeric_limits<double>::infinity());
-}
-
-void MinTree::set(int64_t i, double p) {
-  check_index("MinTree::set", i, capacity_);
-  if (std::isnan(p) || p < 0.0)
-    throw std::invalid_argument("MinTree::set: priority must be >= 0 (or +inf), got " + std::to_string(p));
-  int64_t node = base_ + i;
-  nodes_[node] = p;
-  for (node >>= 1; node >= 1; node >>= 1) nodes_[node] = std::fmin(nodes_[2 * node], nodes_[2 * node + 1]);
-}
-
-double MinTree::get(int64_t i) const {
-  check_index("MinTree::get", i, capacity_);
-  return nodes_[base_ + i];
 }
 
 }  // namespace mdqn::replay

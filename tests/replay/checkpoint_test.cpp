@@ -94,5 +94,9 @@ TEST_CASE("ReplayBuffer: load refuses checkpoints of another configuration or co
   ReplayBuffer d(cfg, {2}, 4, 0.9, 5);
   CHECK_THROWS_WITH(d.load(cut), Catch::Contains("truncated"));
   CHECK_THROWS_WITH(d.load(dir.write("junk.bin", "not a checkpoint")), Catch::Contains("not a replay checkpoint"));
+  // A checkpoint of the previous layout (format 1) is refused by name, never read as garbage.
+  std::string old_format(bytes.begin(), bytes.end());
+  old_format[7] = '1';
+  CHECK_THROWS_WITH(d.load(dir.write("v1.bin", old_format)), Catch::Contains("format 1") && Catch::Contains("format 2"));
   CHECK_THROWS_WITH(d.load((dir.path() / "missing.bin").string()), Catch::Contains("cannot open"));
 }

@@ -246,3 +246,45 @@ TEST_CASE("ReplayBuffer: a batch still held is never overwritten by the next sam
   CHECK(torch::equal(held.weights, w_copy));
   CHECK(torch::equal(held.actions, a_copy));
 }
+
+TEST_CASE("ReplayBuffer: actions beyond one byte widen the action store without losing any", "[replay][buffer]") {
+  ReplayBuffer b(uniform_cfg(8), {2}, 2, 0.9, 1);
+  b.begin_episode(ob(0));
+  const std::vector<int64_t> actions = {3, 255, 256, 7, 65535, 65536, INT32_MAX, 0, 12, 70000};
+  for (size_t i = 0; i < actions.size(); ++i) b.add(actions[i], 0.0, ob(float(i + 1)), false, false);
+  std::vector<int64_t> slots(8);
+  for (int64_t s = 0; s < 8; ++s) slots[s] = s;
+  const Batch batch = b.gather(slots);
+  for (int64_t s = 0; s < 8; ++s) {
+    // Slot s holds the newest transition g with g mod 8 == s (10 added: g = 8, 9 in slots 0, 1).
+    const size_t g = s < 2 ? size_t(s + 8) : size_t(s);
+    CHECK(batch.actions[s].item<int64_t>() == actions[g]);
+  }
+  const auto parts = b.resident_parts();
+  size_t sum = 0;
+  for (const auto& p : parts) sum += p.second;
+  CHECK(sum == b.resident_bytes());
+}
+
+TEST_CASE("ReplayBuffer: per-transition metadata stays within a few bytes", "[replay][buffer][memory]") {
+  // 25-dim float vectors, 30-step episodes: everything but the observations (o_0 of each episode
+  // included) must stay near 10 bytes per transition, plus the 4-byte float32 priority leaves.
+  ReplayConfig cfg;
+  cfg.capacity = 20000;
+  ReplayBuffer b(cfg, {25}, 8, 0.99, 1);
+  const std::vector<float> o(25, 0.5f);
+  for (int64_t i = 0; i < cfg.capacity + 500; ++i) {
+    if (i % 30 == 0) b.begin_episode(o);
+    b.add(i % 5, 0.1, o, false, i % 30 == 29);
+  }
+  (void)b.sample(64, 0.5);
+  // Batch blocks and scratch are sized by the batch, not by N: left out of the per-transition figure.
+  size_t extra = 0;
+  for (const auto& p : b.resident_parts()) {
+    INFO(p.first << ": " << double(p.second) / double(cfg.capacity) << " B per transition");
+    if (p.first != "observation ring" && p.first.rfind("batch blocks", 0) != 0 && p.first.rfind("scratch", 0) != 0)
+      extra += p.second;
+    CHECK(p.second > 0);
+  }
+  CHECK(double(extra) / double(cfg.capacity) < 15.0);
+}

@@ -1,5 +1,6 @@
 #include "replay/sum_tree.h"
 
+#include <cfloat>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -7,7 +8,6 @@
 
 #include <catch2/catch.hpp>
 
-using mdqn::replay::MinTree;
 using mdqn::replay::Rng;
 using mdqn::replay::SumTree;
 
@@ -64,11 +64,39 @@ TEST_CASE("SumTree: the total after many updates matches a direct sum to 1e-9", 
     // Mix magnitudes so naive incremental updates would drift.
     const double v = rng.uniform01() < 0.1 ? rng.uniform01() * 1e6 : rng.uniform01() * 1e-3;
     t.set(i, v);
-    direct[i] = v;
+    direct[i] = SumTree::rounded(v);  // leaves are float32; the sums must not drift from them
   }
   double sum = 0;
   for (double v : direct) sum += v;
   CHECK(std::abs(t.total() - sum) <= 1e-9 * sum);
+  for (int64_t i = 0; i < n; ++i) REQUIRE(t.get(i) == direct[i]);
+}
+
+TEST_CASE("SumTree: leaves are float32, sums double, across block boundaries", "[replay][sum_tree]") {
+  const int64_t n = 3 * SumTree::kBlock + 5;  // several blocks, the last one partial
+  SumTree t(n);
+  double sum = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const double v = 0.1 * double(i % 13) + 1e-3;
+    t.set(i, v);
+    CHECK(t.get(i) == double(float(v)));
+    sum += double(float(v));
+  }
+  CHECK(std::abs(t.total() - sum) <= 1e-12 * sum);
+  // Every prefix boundary maps to the leaf it starts.
+  double prefix = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    REQUIRE(t.find(prefix) == i);
+    prefix += t.get(i);
+  }
+  // Values a float32 leaf cannot hold are refused, not silently saturated.
+  CHECK_THROWS_AS(t.set(0, 1e39), std::invalid_argument);
+  t.set(0, FLT_MAX);
+  CHECK(t.get(0) == double(FLT_MAX));
+  SumTree r(n);
+  r.assign(std::vector<float>(t.leaves()));
+  CHECK(r.total() == t.total());
+  CHECK_THROWS_AS(r.assign(std::vector<float>(3, 1.f)), std::invalid_argument);
 }
 
 TEST_CASE("SumTree: NaN, inf and negative priorities are rejected and leave the tree intact", "[replay][sum_tree]") {
@@ -92,13 +120,15 @@ TEST_CASE("SumTree: stratified sampling draws one leaf per segment", "[replay][s
   for (int j = 0; j < 4; ++j) CHECK(out[j] == j);
 }
 
-TEST_CASE("MinTree: tracks the smallest leaf, +inf when empty", "[replay][sum_tree]") {
-  MinTree m(6);
-  CHECK(std::isinf(m.min()));
+TEST_CASE("SumTree: track_min gives the smallest positive leaf, +inf when none", "[replay][sum_tree]") {
+  SumTree m(3 * SumTree::kBlock, true);
+  CHECK(std::isinf(m.min_positive()));
   m.set(3, 2.0);
-  m.set(5, 0.5);
-  CHECK(m.min() == 0.5);
-  m.set(5, std::numeric_limits<double>::infinity());
-  CHECK(m.min() == 2.0);
-  CHECK_THROWS_AS(m.set(0, std::nan("")), std::invalid_argument);
+  m.set(2 * SumTree::kBlock + 1, 0.5);
+  CHECK(m.min_positive() == 0.5);
+  m.set(2 * SumTree::kBlock + 1, 0.0);  // a cleared slot does not count as the minimum
+  CHECK(m.min_positive() == 2.0);
+  m.set(3, 0.0);
+  CHECK(std::isinf(m.min_positive()));
+  CHECK_THROWS_AS(SumTree(4).min_positive(), std::logic_error);
 }
