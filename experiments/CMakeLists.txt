@@ -15,6 +15,7 @@ add_library(mdqn_experiments
   cli/cmd_train.cpp
   cli/cmd_sweep.cpp
   sweep/sweep_spec.cpp
+  sweep/sweep_plan.cpp
   sweep/sweep_runner.cpp
   bench/bench_report.cpp
   bench/benchmarks.cpp

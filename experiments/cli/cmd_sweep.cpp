@@ -1,6 +1,8 @@
 #include <iostream>
+#include <stdexcept>
 
 #include "experiments/cli/commands.h"
+#include "experiments/sweep/sweep_plan.h"
 #include "experiments/sweep/sweep_runner.h"
 
 namespace mdqn::experiments {
@@ -12,27 +14,50 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   static std::vector<std::string> overrides;
   static int jobs = 1;
   static bool dry_run = false;
-  static std::string out;
-  cmd->add_option("SWEEP", file, "sweep YAML (see experiments/configs/table*.yaml)")->required();
+  static std::string out, plan_out, plan_in;
+  cmd->add_option("SWEEP", file, "sweep YAML (see experiments/configs/table*.yaml)");
   cmd->add_option("--set", overrides, "override a key of every run, e.g. --set run.total_steps=2000");
   cmd->add_option("--jobs,-j", jobs, "runs in parallel (one process each; 1 thread per run is best on small machines)")
       ->check(CLI::Range(1, 1024));
   cmd->add_flag("--dry-run", dry_run, "print the planned runs and exit");
   cmd->add_option("--out", out, "output folder (default: the sweep's out_dir, else results/)");
+  auto* plan_opt = cmd->add_option("--plan", plan_out,
+                                   "write the expanded run list (names, resolved configs, absolute run folders, "
+                                   "num_cpus/num_gpus) to this JSON file and exit without running anything; "
+                                   "scripts/ray_sweep.py runs it on a Ray cluster (docs/distributed.md)");
+  cmd->add_option("--from-plan", plan_in, "run the runs of a plan file written by --plan (instead of SWEEP)")
+      ->excludes(plan_opt);
   cmd->callback([&exit_code] {
-    SweepSpec spec = load_sweep(file, overrides);
-    if (!out.empty()) spec.out_dir = out;
-    const auto runs = plan_sweep(spec);
+    if (file.empty() == plan_in.empty())
+      throw std::invalid_argument(plan_in.empty() ? "sweep: expected a SWEEP YAML or --from-plan PLAN.json"
+                                                  : "sweep: expected either SWEEP or --from-plan, not both");
+    if (!plan_in.empty() && (!overrides.empty() || !out.empty()))
+      throw std::invalid_argument("sweep: --set and --out change the plan; give them when writing it (--plan)");
+    SweepPlan plan;
+    if (plan_in.empty()) {
+      SweepSpec spec = load_sweep(file, overrides);
+      if (!out.empty()) spec.out_dir = out;
+      plan = make_plan(spec, plan_sweep(spec));
+    } else {
+      plan = read_plan(plan_in);
+    }
     if (dry_run) {
-      for (const auto& r : runs) std::cout << r.dir << "\n";
-      std::cout << runs.size() << " runs\n";
+      for (const auto& r : plan.runs) std::cout << r.dir << "\n";
+      std::cout << plan.runs.size() << " runs\n";
       exit_code = kExitOk;
       return;
     }
-    const SweepResult res = run_sweep(spec, runs, jobs, "/proc/self/exe");
-    std::cout << "sweep " << spec.name << ": " << res.succeeded << " ran, " << res.skipped << " already complete, "
-              << res.failed << " failed\nresults: " << sweep_dir(spec) << "/runs/*/summary.json; tables: mdqn table "
-              << sweep_dir(spec) << "\n";
+    if (!plan_out.empty()) {
+      write_plan(plan_out, plan);
+      std::cout << "plan: " << plan_out << " (" << plan.runs.size() << " runs of sweep " << plan.sweep << " in "
+                << plan.sweep_dir << ")\n";
+      exit_code = kExitOk;
+      return;
+    }
+    const SweepResult res = run_sweep(plan, jobs, "/proc/self/exe");
+    std::cout << "sweep " << plan.sweep << ": " << res.succeeded << " ran, " << res.skipped << " already complete, "
+              << res.failed << " failed\nresults: " << plan.sweep_dir << "/runs/*/summary.json; tables: mdqn table "
+              << plan.sweep_dir << "\n";
     for (const auto& f : res.failed_runs) std::cout << "failed: " << f << "\n";
     exit_code = res.failed ? kExitFailure : kExitOk;
   });

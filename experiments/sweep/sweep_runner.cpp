@@ -9,7 +9,6 @@
 #include <map>
 #include <stdexcept>
 
-#include "core/experiment_config.h"
 #include "core/logging.h"
 #include "core/progress.h"
 #include "core/run_files.h"
@@ -21,10 +20,10 @@ namespace mdqn::experiments {
 namespace fs = std::filesystem;
 
 namespace {
-pid_t spawn_train(const std::string& binary, const PlannedRun& run) {
+pid_t spawn_train(const std::string& binary, const PlanRun& run) {
   fs::create_directories(run.dir);
   const std::string config = (fs::path(run.dir) / "config.yaml").string();
-  core::write_file_atomic(config, core::to_yaml(run.config));
+  core::write_file_atomic(config, run.config_yaml);
   const std::string log = (fs::path(run.dir) / "stdout.log").string();
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -43,23 +42,22 @@ pid_t spawn_train(const std::string& binary, const PlannedRun& run) {
 }
 }  // namespace
 
-SweepResult run_sweep(const SweepSpec& spec, const std::vector<PlannedRun>& runs, int jobs,
-                      const std::string& mdqn_binary) {
+SweepResult run_sweep(const SweepPlan& plan, int jobs, const std::string& mdqn_binary) {
   if (jobs < 1) throw std::invalid_argument("--jobs: expected an integer >= 1, got " + std::to_string(jobs));
-  fs::create_directories(fs::path(sweep_dir(spec)) / "runs");
-  core::write_file_atomic((fs::path(sweep_dir(spec)) / "sweep.yaml").string(), sweep_yaml(spec));
+  fs::create_directories(fs::path(plan.sweep_dir) / "runs");
+  core::write_file_atomic((fs::path(plan.sweep_dir) / "sweep.yaml").string(), plan.sweep_yaml);
   SweepResult result;
-  result.total = static_cast<int>(runs.size());
-  std::vector<const PlannedRun*> todo;
-  for (const auto& r : runs) {
+  result.total = static_cast<int>(plan.runs.size());
+  std::vector<const PlanRun*> todo;
+  for (const auto& r : plan.runs) {
     if (fs::exists(fs::path(r.dir) / "summary.json")) ++result.skipped;
     else todo.push_back(&r);
   }
-  core::log::info("sweep", spec.name + ": " + std::to_string(result.total) + " runs, " +
+  core::log::info("sweep", plan.sweep + ": " + std::to_string(result.total) + " runs, " +
                                std::to_string(result.skipped) + " already complete, " + std::to_string(todo.size()) +
                                " to run with " + std::to_string(jobs) + " job(s)");
-  core::Progress progress("sweep " + spec.name, std::max<int64_t>(1, static_cast<int64_t>(todo.size())), "runs");
-  std::map<pid_t, const PlannedRun*> active;
+  core::Progress progress("sweep " + plan.sweep, std::max<int64_t>(1, static_cast<int64_t>(todo.size())), "runs");
+  std::map<pid_t, const PlanRun*> active;
   size_t next = 0;
   int done = 0;
   while (next < todo.size() || !active.empty()) {
@@ -72,7 +70,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::vector<PlannedRun>& runs
     if (pid < 0) throw std::runtime_error("waitpid failed while running the sweep");
     auto it = active.find(pid);
     if (it == active.end()) continue;
-    const PlannedRun* run = it->second;
+    const PlanRun* run = it->second;
     active.erase(it);
     ++done;
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(fs::path(run->dir) / "summary.json")) {

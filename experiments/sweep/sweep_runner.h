@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "experiments/sweep/sweep_spec.h"
+#include "experiments/sweep/sweep_plan.h"
 
 namespace mdqn::experiments {
 
@@ -14,8 +14,8 @@ struct SweepResult {
   std::vector<std::string> failed_runs;  ///< run names, with their stdout.log holding the error
 };
 
+/// Executes a plan (the same one `mdqn sweep --plan` writes and scripts/ray_sweep.py runs).
 /// `mdqn_binary`: path of the mdqn executable for the children (normally /proc/self/exe).
-SweepResult run_sweep(const SweepSpec& spec, const std::vector<PlannedRun>& runs, int jobs,
-                      const std::string& mdqn_binary);
+SweepResult run_sweep(const SweepPlan& plan, int jobs, const std::string& mdqn_binary);
 
 }  // namespace mdqn::experiments

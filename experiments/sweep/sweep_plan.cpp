@@ -1,0 +1,188 @@
+#include "experiments/sweep/sweep_plan.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/experiment_config.h"
+#include "core/run_files.h"
+#include "experiments/tables/json_value.h"
+
+namespace mdqn::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kFormat = "mdqn-sweep-plan";
+
+std::string absolute(const std::string& path) { return fs::absolute(path).lexically_normal().string(); }
+
+// JSON string literal; config YAML holds newlines and quotes, so control characters are escaped too.
+std::string quote(const std::string& s) {
+  std::string o = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += static_cast<char>(c);
+    } else if (c == '\n') {
+      o += "\\n";
+    } else if (c == '\t') {
+      o += "\\t";
+    } else if (c == '\r') {
+      o += "\\r";
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += static_cast<char>(c);
+    }
+  }
+  return o + "\"";
+}
+
+std::string number(double v) {
+  std::ostringstream os;
+  os << std::setprecision(17) << v;
+  return os.str();
+}
+
+// Field access with errors that say where: "<source>: runs[3].dir: expected ..., got ...".
+class Fields {
+ public:
+  Fields(const JsonValue& obj, std::string source, std::string where)
+      : obj_(obj), source_(std::move(source)), where_(std::move(where)) {
+    if (!obj.is_object()) fail("", std::string("expected an object, got ") + type_name(obj.type()));
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    const std::string path = where_.empty() ? key : (key.empty() ? where_ : where_ + "." + key);
+    throw std::invalid_argument(source_ + ": " + (path.empty() ? "" : path + ": ") + what);
+  }
+  const JsonValue& get(const std::string& key, JsonValue::Type type) {
+    seen_.insert(key);
+    const JsonValue* v = obj_.find(key);
+    if (v == nullptr) fail(key, std::string("expected a ") + type_name(type) + " (missing)");
+    if (v->type() != type) fail(key, std::string("expected a ") + type_name(type) + ", got " + type_name(v->type()));
+    return *v;
+  }
+  std::string text(const std::string& key, bool non_empty = true) {
+    const std::string& s = get(key, JsonValue::Type::kString).as_string();
+    if (non_empty && s.empty()) fail(key, "expected a non-empty string");
+    return s;
+  }
+  std::string abs_path(const std::string& key) {
+    const std::string s = text(key);
+    if (!fs::path(s).is_absolute()) fail(key, "expected an absolute path, got '" + s + "'");
+    return s;
+  }
+  double non_negative(const std::string& key) {
+    const double x = get(key, JsonValue::Type::kNumber).as_number();
+    if (x < 0) fail(key, "expected a number >= 0, got " + number(x));
+    return x;
+  }
+  // Unknown keys are refused, as in configs: a typo must not be silently ignored.
+  void finish() const {
+    for (const auto& kv : obj_.as_object())
+      if (!seen_.count(kv.first)) fail(kv.first, "unknown key");
+  }
+
+ private:
+  const JsonValue& obj_;
+  std::string source_, where_;
+  std::set<std::string> seen_;
+};
+}  // namespace
+
+SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs) {
+  SweepPlan plan;
+  plan.sweep = spec.name;
+  plan.sweep_dir = absolute(sweep_dir(spec));
+  plan.sweep_yaml = sweep_yaml(spec);
+  for (const auto& r : runs) {
+    PlanRun p;
+    p.name = r.name;
+    p.dir = absolute(r.dir);
+    p.config_yaml = core::to_yaml(r.config);
+    p.num_cpus = static_cast<double>(r.config.run.threads);
+    p.num_gpus = r.config.run.device.rfind("cuda", 0) == 0 ? 1.0 : 0.0;
+    plan.runs.push_back(std::move(p));
+  }
+  return plan;
+}
+
+std::string plan_to_json(const SweepPlan& plan) {
+  std::ostringstream os;
+  os << "{\n  \"format\": " << quote(kFormat) << ",\n  \"version\": " << kPlanVersion
+     << ",\n  \"sweep\": " << quote(plan.sweep) << ",\n  \"sweep_dir\": " << quote(plan.sweep_dir)
+     << ",\n  \"sweep_yaml\": " << quote(plan.sweep_yaml) << ",\n  \"runs\": [";
+  for (size_t i = 0; i < plan.runs.size(); ++i) {
+    const PlanRun& r = plan.runs[i];
+    os << (i ? "," : "") << "\n    {\"name\": " << quote(r.name) << ",\n     \"dir\": " << quote(r.dir)
+       << ",\n     \"resources\": {\"num_cpus\": " << number(r.num_cpus) << ", \"num_gpus\": " << number(r.num_gpus)
+       << "},\n     \"config_yaml\": " << quote(r.config_yaml) << "}";
+  }
+  os << "\n  ]\n}\n";
+  return os.str();
+}
+
+SweepPlan plan_from_json(const std::string& text, const std::string& source) {
+  JsonValue doc;
+  try {
+    doc = parse_json(text, source);
+  } catch (const JsonError& e) {
+    throw std::invalid_argument(std::string("invalid plan: ") + e.what());
+  }
+  Fields top(doc, source, "");
+  if (top.text("format") != kFormat) top.fail("format", std::string("expected \"") + kFormat + "\"");
+  const double version = top.get("version", JsonValue::Type::kNumber).as_number();
+  if (version != kPlanVersion)
+    top.fail("version", "expected " + std::to_string(kPlanVersion) + " (this mdqn's plan format), got " + number(version));
+  SweepPlan plan;
+  plan.sweep = top.text("sweep");
+  plan.sweep_dir = top.abs_path("sweep_dir");
+  plan.sweep_yaml = top.text("sweep_yaml");
+  const auto& runs = top.get("runs", JsonValue::Type::kArray).as_array();
+  if (runs.empty()) top.fail("runs", "expected at least one run");
+  top.finish();
+  std::set<std::string> names, dirs;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    Fields f(runs[i], source, "runs[" + std::to_string(i) + "]");
+    PlanRun r;
+    r.name = f.text("name");
+    if (r.name.find('/') != std::string::npos) f.fail("name", "expected a name without '/', got '" + r.name + "'");
+    r.dir = f.abs_path("dir");
+    r.config_yaml = f.text("config_yaml");
+    Fields res(f.get("resources", JsonValue::Type::kObject), source, "runs[" + std::to_string(i) + "].resources");
+    r.num_cpus = res.non_negative("num_cpus");
+    r.num_gpus = res.non_negative("num_gpus");
+    res.finish();
+    f.finish();
+    // A duplicated name or folder would run (and write) the same run twice.
+    if (!names.insert(r.name).second) f.fail("name", "expected unique run names, got a second '" + r.name + "'");
+    if (!dirs.insert(r.dir).second) f.fail("dir", "expected unique run folders, got a second '" + r.dir + "'");
+    plan.runs.push_back(std::move(r));
+  }
+  return plan;
+}
+
+void write_plan(const std::string& path, const SweepPlan& plan) {
+  const fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  core::write_file_atomic(path, plan_to_json(plan));
+}
+
+SweepPlan read_plan(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw std::invalid_argument("cannot read plan " + path + " (missing or not a file)");
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream text;
+  text << f.rdbuf();
+  if (!f) throw std::invalid_argument("cannot read plan " + path);
+  return plan_from_json(text.str(), path);
+}
+
+}  // namespace mdqn::experiments
