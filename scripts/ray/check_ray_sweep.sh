@@ -1,0 +1,193 @@
+#!/usr/bin/env bash
+# CI check of scripts/ray_sweep.py (issue 13) on a real Ray cluster: a head and two worker nodes on
+# 127.0.0.1 run a tiny sweep (2 models x 2 seeds); its summaries must equal those of the local runner
+# (`mdqn sweep --from-plan`) for the same plan; then the sweep runs again while one Ray worker process
+# is killed mid-run (Ray retries the task, mdqn resumes from its checkpoint), and once more without a
+# shared filesystem (results copied back by the tasks) on a local Ray instance.
+#
+# Everything runs inside fresh network + PID namespaces: the cluster can reach nothing but loopback,
+# and when this script ends every process it started (raylets, GCS, workers, mdqn) dies with it.
+# Usage: scripts/ray/check_ray_sweep.sh BUILD_DIR
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="$(cd "${1:?usage: check_ray_sweep.sh BUILD_DIR}" && pwd)"
+mdqn="$build/mdqn"
+py="$root/.venv/bin/python"
+ray_cli="$root/.venv/bin/ray"
+
+if [[ -z "${MDQN_RAY_CHECK_INSIDE:-}" ]]; then
+  if ! "$py" -c "import ray" 2>/dev/null; then
+    echo "skip: ray is not installed in $root/.venv (scripts/setup-deps.sh installs scripts/requirements.txt)"
+    exit 0
+  fi
+  if ! unshare --net --pid --fork --mount-proc true 2>/dev/null; then
+    echo "skip: cannot create network/PID namespaces (unshare needs root); the check runs as root in CI"
+    exit 0
+  fi
+  t0=$(date +%s)
+  rc=0
+  MDQN_RAY_CHECK_INSIDE=1 timeout --kill-after=10 480 \
+    unshare --net --pid --fork --mount-proc --kill-child bash "$0" "$build" || rc=$?
+  echo "ray sweep check: $(($(date +%s) - t0)) s in all (exit $rc)"
+  exit $rc
+fi
+
+# ---- inside the namespaces from here on (PID 1 is this shell)
+ip link set lo up
+export RAY_USAGE_STATS_ENABLED=0
+work="$(mktemp -d /tmp/mdqn-ray.XXXXXX)"
+export HOME="$work/home"  # a local Ray instance saves its auth token under ~/.ray: keep it in $work
+mkdir -p "$HOME"
+cleanup() {
+  # `ray stop` sees only this PID namespace's processes; the kernel kills any left when we exit.
+  "$ray_cli" stop --force >/dev/null 2>&1 || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+passed=0
+failed=0
+ok() { passed=$((passed + 1)); echo "ok: $1"; }
+bad() { failed=$((failed + 1)); echo "FAILED: $1"; }
+expect_rc() {  # expect_rc NAME WANT COMMAND... ; output in $work/out
+  local name="$1" want="$2" rc=0
+  shift 2
+  "$@" >"$work/out" 2>&1 || rc=$?
+  if [[ $rc -eq $want ]]; then ok "$name"; else bad "$name (exit $rc, expected $want)"; sed 's/^/    /' "$work/out"; fi
+}
+now() { date +%s.%N; }
+secs() { "$py" -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$1" "$2"; }
+
+# A tiny sweep: small networks, 500 env steps, a checkpoint every 100 (so a kill has one to resume).
+cat >"$work/tiny.yaml" <<YAML
+sweep:
+  name: tiny
+  base: $root/experiments/configs/highway.yaml
+  models: [mamba, dqn]
+  clips: [0.5]
+  seeds: [0, 1]
+  set: [run.total_steps=500, run.checkpoint_every=100, run.eval_every=0, run.eval_episodes=2,
+        run.summary_from_step=0, run.threads=1, agent.learning_starts=50, agent.eps_decay_steps=350,
+        agent.batch_size=16, agent.target_update=25, replay.capacity=1000, model.d_model=16,
+        "model.embedding.hidden=[32]", model.mamba.d_state=4]
+YAML
+out="$work/results"
+sweep_dir="$out/tiny"
+expect_rc "mdqn sweep --plan writes the plan" 0 "$mdqn" sweep "$work/tiny.yaml" --out "$out" --plan "$work/plan.json"
+[[ ! -e "$sweep_dir" ]] && ok "--plan ran nothing" || bad "--plan created $sweep_dir"
+
+# Bad input: clear message, exit status 2.
+echo '{"format": "mdqn-sweep-plan", "version": 9}' >"$work/bad.json"
+expect_rc "mdqn: missing plan" 2 "$mdqn" sweep --from-plan "$work/none.json"
+expect_rc "mdqn: invalid plan" 2 "$mdqn" sweep --from-plan "$work/bad.json"
+expect_rc "ray_sweep: missing plan" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/none.json" --mdqn "$mdqn"
+expect_rc "ray_sweep: invalid plan" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/bad.json" --mdqn "$mdqn"
+grep -q "version: expected 1" "$work/out" && ok "invalid plan names the field" || bad "invalid plan message: $(cat "$work/out")"
+expect_rc "ray_sweep: unknown mdqn" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" --mdqn "$work/nope"
+expect_rc "ray_sweep: unreachable address" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" \
+  --mdqn "$mdqn" --address 127.0.0.1:9
+grep -q "cannot reach a Ray cluster at 127.0.0.1:9" "$work/out" && ok "unreachable address named" || bad "address message"
+
+# Compares two sweep folders run by run: summary.json in every field but wall_seconds (a timing) and
+# metrics.csv in every column but sps (a timing); also that each folder holds exactly the planned runs.
+compare() {
+  "$py" - "$work/plan.json" "$1" "$2" <<'PY'
+import csv, json, os, sys
+plan = json.load(open(sys.argv[1]))
+names = sorted(r["name"] for r in plan["runs"])
+for d in sys.argv[2:]:
+    have = sorted(n for n in os.listdir(os.path.join(d, "runs")) if os.path.exists(os.path.join(d, "runs", n, "summary.json")))
+    assert have == names, f"{d}: complete runs {have}, planned {names}"
+def rows(path):
+    with open(path) as f:
+        rs = [{k: v for k, v in r.items() if k != "sps"} for r in csv.DictReader(f)]
+    eps = [int(r["episode"]) for r in rs]
+    assert eps == sorted(set(eps)), f"{path}: episodes duplicated or out of order"
+    return rs
+for n in names:
+    a, b = (os.path.join(d, "runs", n) for d in sys.argv[2:])
+    sa, sb = (json.load(open(os.path.join(x, "summary.json"))) for x in (a, b))
+    sa.pop("wall_seconds"); sb.pop("wall_seconds")
+    assert sa == sb, f"{n}: summaries differ:\n{sa}\n{sb}"
+    assert rows(os.path.join(a, "metrics.csv")) == rows(os.path.join(b, "metrics.csv")), f"{n}: metrics.csv differs"
+print(f"{len(names)} runs identical (summary.json but wall_seconds, metrics.csv but sps)")
+PY
+}
+
+# 1. The local runner on the plan: the reference.
+t=$(now)
+expect_rc "local runner (mdqn sweep --from-plan -j 2)" 0 "$mdqn" sweep --from-plan "$work/plan.json" -j 2
+local_s=$(secs "$t" "$(now)")
+mv "$sweep_dir" "$work/local"
+
+# 2. A real cluster: head (no CPUs, schedules only) + two worker nodes of one CPU each, loopback.
+port=6380
+t=$(now)
+"$ray_cli" start --head --node-ip-address 127.0.0.1 --port $port --num-cpus 0 --include-dashboard false \
+  --disable-usage-stats --temp-dir "$work/ray" --object-store-memory 80000000 >"$work/head.log" 2>&1 ||
+  { cat "$work/head.log"; exit 1; }
+for i in 1 2; do
+  "$ray_cli" start --address 127.0.0.1:$port --node-ip-address 127.0.0.1 --num-cpus 1 \
+    --object-store-memory 80000000 >"$work/worker$i.log" 2>&1 || { cat "$work/worker$i.log"; exit 1; }
+done
+echo "cluster: head + 2 worker nodes up in $(secs "$t" "$(now)") s"
+ray_sweep=("$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" --mdqn "$mdqn" --address 127.0.0.1:$port)
+
+t=$(now)
+expect_rc "ray_sweep on the cluster" 0 "${ray_sweep[@]}"
+ray_s=$(secs "$t" "$(now)")
+grep -q "4/4 done, 0 failed" "$work/out" && ok "progress reaches 4/4" || bad "progress lines: $(cat "$work/out")"
+[[ -f "$sweep_dir/tables/mean_smoothed_return.md" ]] && ok "mdqn table ran" || bad "no tables in $sweep_dir"
+compare "$work/local" "$sweep_dir" && ok "Ray summaries equal the local runner's" || bad "Ray vs local results"
+expect_rc "rerun skips complete runs" 0 "${ray_sweep[@]}" --no-table
+grep -q "4 already complete, 0 to run" "$work/out" && ok "all 4 skipped" || bad "skip: $(cat "$work/out")"
+rm -rf "$sweep_dir"
+
+# 3. Kill one Ray worker process while its run is past a checkpoint: Ray retries the task on a
+# worker, `mdqn train` resumes from the checkpoint, and the results are still identical.
+t=$(now)
+"${ray_sweep[@]}" >"$work/kill.log" 2>&1 &
+driver=$!
+victim="" run=""
+for _ in $(seq 1 600); do
+  for d in "$sweep_dir"/runs/*/; do
+    if [[ -d "$d/checkpoint" && ! -f "$d/summary.json" && -f "$d/ray_attempts.log" ]]; then
+      victim=$(sed -n 's/.*worker_pid=\([0-9]*\).*/\1/p' "$d/ray_attempts.log" | tail -1)
+      run=$(basename "$d")
+      break 2
+    fi
+  done
+  sleep 0.1
+done
+if [[ -n "$victim" ]] && kill -9 "$victim" 2>/dev/null; then
+  ok "killed Ray worker $victim while it ran $run (checkpoint present)"
+else
+  bad "found no running worker to kill"
+fi
+rc=0
+wait $driver || rc=$?
+kill_s=$(secs "$t" "$(now)")
+[[ $rc -eq 0 ]] && ok "sweep completed after the kill" || { bad "sweep after kill exit $rc"; cat "$work/kill.log"; }
+if [[ -n "$run" ]]; then
+  attempts=$(wc -l <"$sweep_dir/runs/$run/ray_attempts.log")
+  [[ $attempts -eq 2 ]] && ok "$run ran twice (killed, retried)" || bad "$run attempts: $attempts"
+  grep -q "$run ok on node .* attempt 2" "$work/kill.log" && ok "driver reports the retry" || bad "$(cat "$work/kill.log")"
+  cat "$sweep_dir/runs/$run/"{train,stdout}.log 2>/dev/null | grep -q "resuming .* at step" &&
+    ok "retry resumed from the checkpoint" || bad "no resume in $sweep_dir/runs/$run/{train,stdout}.log"
+fi
+[[ $(grep -c " ok on node " "$work/kill.log") -eq 4 ]] && ok "each run reported done once" || bad "$(cat "$work/kill.log")"
+compare "$work/local" "$sweep_dir" && ok "results after the kill equal the local runner's" || bad "kill vs local results"
+rm -rf "$sweep_dir"
+"$ray_cli" stop --force >/dev/null 2>&1 || true
+
+# 4. No shared filesystem: tasks work in node-local scratch and return the run folders; no --address,
+# so ray_sweep.py starts its own local Ray instance.
+t=$(now)
+expect_rc "ray_sweep --no-shared-fs on a local Ray instance" 0 "$py" "$root/scripts/ray_sweep.py" \
+  --plan "$work/plan.json" --mdqn "$mdqn" --no-shared-fs --no-table
+copy_s=$(secs "$t" "$(now)")
+compare "$work/local" "$sweep_dir" && ok "copied-back results equal the local runner's" || bad "copy-back vs local"
+
+echo "timings (4 runs, this machine): local runner -j 2 ${local_s} s; Ray cluster ${ray_s} s;" \
+  "Ray with a worker killed ${kill_s} s; Ray local instance, copy-back ${copy_s} s"
+echo "ray: $passed passed, $failed failed"
+[[ $failed -eq 0 ]]
