@@ -36,8 +36,10 @@ fi
 ip link set lo up
 export RAY_USAGE_STATS_ENABLED=0
 work="$(mktemp -d /tmp/mdqn-ray.XXXXXX)"
-export HOME="$work/home"  # a local Ray instance saves its auth token under ~/.ray: keep it in $work
-mkdir -p "$HOME"
+# A local Ray instance keeps its session under $RAY_TMPDIR/ray and its auth token under ~/.ray:
+# both stay in $work.
+export HOME="$work/home" RAY_TMPDIR="$work/tmp"
+mkdir -p "$HOME" "$RAY_TMPDIR"
 cleanup() {
   # `ray stop` sees only this PID namespace's processes; the kernel kills any left when we exit.
   "$ray_cli" stop --force >/dev/null 2>&1 || true
