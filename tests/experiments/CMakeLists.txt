@@ -5,4 +5,5 @@ mdqn_add_test_binary(mdqn_experiments_tests mdqn::experiments SOURCES
   json_value_test.cpp
   result_table_test.cpp
   eval_test.cpp
+  sweep_plan_test.cpp
 )
