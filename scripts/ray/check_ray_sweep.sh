@@ -137,6 +137,7 @@ ray_sweep=("$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" --mdqn "$
 t=$(now)
 expect_rc "ray_sweep on the cluster" 0 "${ray_sweep[@]}"
 ray_s=$(secs "$t" "$(now)")
+grep -v "^\[20\|^20[0-9][0-9]-" "$work/out" | sed 's/^/  | /'  # the driver's own lines (no Ray log lines)
 grep -q "4/4 done, 0 failed" "$work/out" && ok "progress reaches 4/4" || bad "progress lines: $(cat "$work/out")"
 [[ -f "$sweep_dir/tables/mean_smoothed_return.md" ]] && ok "mdqn table ran" || bad "no tables in $sweep_dir"
 compare "$work/local" "$sweep_dir" && ok "Ray summaries equal the local runner's" || bad "Ray vs local results"
@@ -144,41 +145,55 @@ expect_rc "rerun skips complete runs" 0 "${ray_sweep[@]}" --no-table
 grep -q "4 already complete, 0 to run" "$work/out" && ok "all 4 skipped" || bad "skip: $(cat "$work/out")"
 rm -rf "$sweep_dir"
 
-# 3. Kill one Ray worker process while its run is past a checkpoint: Ray retries the task on a
-# worker, `mdqn train` resumes from the checkpoint, and the results are still identical.
-t=$(now)
-"${ray_sweep[@]}" >"$work/kill.log" 2>&1 &
-driver=$!
-victim="" run=""
-for _ in $(seq 1 600); do
-  for d in "$sweep_dir"/runs/*/; do
-    if [[ -d "$d/checkpoint" && ! -f "$d/summary.json" && -f "$d/ray_attempts.log" ]]; then
-      victim=$(sed -n 's/.*worker_pid=\([0-9]*\).*/\1/p' "$d/ray_attempts.log" | tail -1)
-      run=$(basename "$d")
-      break 2
-    fi
+# 3. Kill mid-run, while the run is past a checkpoint, first one Ray worker process (the task's), then a
+# whole worker node (its raylet): Ray retries the task, `mdqn train` resumes from the checkpoint, each
+# run completes once, and the results are still identical to the local runner's.
+kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
+  local what="$1" victim="" run="" worker="" rc=0 t
+  t=$(now)
+  "${ray_sweep[@]}" >"$work/kill.log" 2>&1 &
+  local driver=$!
+  for _ in $(seq 1 600); do
+    for d in "$sweep_dir"/runs/*/; do
+      if [[ -d "$d/checkpoint" && ! -f "$d/summary.json" && -f "$d/ray_attempts.log" ]]; then
+        worker=$(sed -n 's/.*worker_pid=\([0-9]*\).*/\1/p' "$d/ray_attempts.log" | tail -1)
+        run=$(basename "$d")
+        break 2
+      fi
+    done
+    sleep 0.1
   done
-  sleep 0.1
-done
-if [[ -n "$victim" ]] && kill -9 "$victim" 2>/dev/null; then
-  ok "killed Ray worker $victim while it ran $run (checkpoint present)"
-else
-  bad "found no running worker to kill"
-fi
-rc=0
-wait $driver || rc=$?
-kill_s=$(secs "$t" "$(now)")
-[[ $rc -eq 0 ]] && ok "sweep completed after the kill" || { bad "sweep after kill exit $rc"; cat "$work/kill.log"; }
-if [[ -n "$run" ]]; then
-  attempts=$(wc -l <"$sweep_dir/runs/$run/ray_attempts.log")
-  [[ $attempts -eq 2 ]] && ok "$run ran twice (killed, retried)" || bad "$run attempts: $attempts"
-  grep -q "$run ok on node .* attempt 2" "$work/kill.log" && ok "driver reports the retry" || bad "$(cat "$work/kill.log")"
-  cat "$sweep_dir/runs/$run/"{train,stdout}.log 2>/dev/null | grep -q "resuming .* at step" &&
-    ok "retry resumed from the checkpoint" || bad "no resume in $sweep_dir/runs/$run/{train,stdout}.log"
-fi
-[[ $(grep -c " ok on node " "$work/kill.log") -eq 4 ]] && ok "each run reported done once" || bad "$(cat "$work/kill.log")"
-compare "$work/local" "$sweep_dir" && ok "results after the kill equal the local runner's" || bad "kill vs local results"
-rm -rf "$sweep_dir"
+  victim="$worker"
+  if [[ $what == node && -n "$worker" ]]; then  # the worker's parent is its node's raylet
+    victim=$(ps -o ppid= -p "$worker" | tr -d ' ')
+    [[ "$(cat "/proc/$victim/comm" 2>/dev/null)" == raylet ]] || victim=""
+  fi
+  if [[ -n "$victim" ]] && kill -9 "$victim" 2>/dev/null; then
+    ok "killed the Ray $what (pid $victim) while it ran $run (checkpoint present)"
+  else
+    bad "found no running $what to kill"
+  fi
+  wait $driver || rc=$?
+  kill_s=$(secs "$t" "$(now)")
+  grep "^\[ray_sweep\]" "$work/kill.log" | sed 's/^/  | /'
+  [[ $rc -eq 0 ]] && ok "sweep completed after the $what kill" || { bad "sweep after $what kill exit $rc"; cat "$work/kill.log"; }
+  if [[ -n "$run" ]]; then
+    local attempts
+    attempts=$(wc -l <"$sweep_dir/runs/$run/ray_attempts.log")
+    [[ $attempts -eq 2 ]] && ok "$run ran twice (killed, retried)" || bad "$run attempts: $attempts"
+    grep -q "$run ok on node .* attempt 2" "$work/kill.log" && ok "driver reports the retry" || bad "$(cat "$work/kill.log")"
+    cat "$sweep_dir/runs/$run/"{train,stdout}.log 2>/dev/null | grep -q "resuming .* at step" &&
+      ok "retry resumed from the checkpoint" || bad "no resume in $sweep_dir/runs/$run/{train,stdout}.log"
+  fi
+  [[ $(grep -c " ok on node " "$work/kill.log") -eq 4 ]] && ok "each run reported done once" || bad "$(cat "$work/kill.log")"
+  compare "$work/local" "$sweep_dir" && ok "results after the $what kill equal the local runner's" ||
+    bad "$what kill vs local results"
+  rm -rf "$sweep_dir"
+}
+kill_mid_run worker
+worker_kill_s=$kill_s
+kill_mid_run node
+node_kill_s=$kill_s
 "$ray_cli" stop --force >/dev/null 2>&1 || true
 
 # 4. No shared filesystem: tasks work in node-local scratch and return the run folders; no --address,
@@ -190,6 +205,6 @@ copy_s=$(secs "$t" "$(now)")
 compare "$work/local" "$sweep_dir" && ok "copied-back results equal the local runner's" || bad "copy-back vs local"
 
 echo "timings (4 runs, this machine): local runner -j 2 ${local_s} s; Ray cluster ${ray_s} s;" \
-  "Ray with a worker killed ${kill_s} s; Ray local instance, copy-back ${copy_s} s"
+  "a worker killed ${worker_kill_s} s; a node killed ${node_kill_s} s; local Ray instance, copy-back ${copy_s} s"
 echo "ray: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]
