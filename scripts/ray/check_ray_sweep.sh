@@ -143,6 +143,18 @@ grep -q "4/4 done, 0 failed" "$work/out" && ok "progress reaches 4/4" || bad "pr
 compare "$work/local" "$sweep_dir" && ok "Ray summaries equal the local runner's" || bad "Ray vs local results"
 expect_rc "rerun skips complete runs" 0 "${ray_sweep[@]}" --no-table
 grep -q "4 already complete, 0 to run" "$work/out" && ok "all 4 skipped" || bad "skip: $(cat "$work/out")"
+# A run that fails by itself (here: an invalid config) is reported, not retried; the sweep exits 1.
+"$py" - "$work/plan.json" "$work/broken.json" "$work/broken" <<'PY'
+import json, sys
+plan = json.load(open(sys.argv[1]))
+run = dict(plan["runs"][0], name="broken", dir=sys.argv[3] + "/runs/broken", config_yaml="agent:\n  lr: -1\n")
+json.dump(dict(plan, sweep_dir=sys.argv[3], runs=[run]), open(sys.argv[2], "w"))
+PY
+expect_rc "a failing run makes the sweep exit 1" 1 "$py" "$root/scripts/ray_sweep.py" --plan "$work/broken.json" \
+  --mdqn "$mdqn" --address 127.0.0.1:$port
+grep -q "broken FAILED: .*agent.lr: expected" "$work/out" && grep -q "^failed: broken" "$work/out" &&
+  [[ $(wc -l <"$work/broken/runs/broken/ray_attempts.log") -eq 1 ]] && ok "failure reported with its log, not retried" ||
+  bad "failure report: $(cat "$work/out")"
 rm -rf "$sweep_dir"
 
 # 3. Kill mid-run, while the run is past a checkpoint, first one Ray worker process (the task's), then a
