@@ -180,6 +180,9 @@ kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
     victim=$(ps -o ppid= -p "$worker" | tr -d ' ')
     [[ "$(cat "/proc/$victim/comm" 2>/dev/null)" == raylet ]] || victim=""
   fi
+  # Still mid-run? (A worker that just finished would take the next run, and killing it then would
+  # hit that run before its first checkpoint.)
+  [[ -n "$run" && -f "$sweep_dir/runs/$run/summary.json" ]] && victim=""
   if [[ -n "$victim" ]] && kill -9 "$victim" 2>/dev/null; then
     ok "killed the Ray $what (pid $victim) while it ran $run (checkpoint present)"
   else
