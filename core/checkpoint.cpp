@@ -3,8 +3,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
+
+#include <ATen/CPUGeneratorImpl.h>
 
 #include "core/run_files.h"
 
@@ -13,6 +16,17 @@ namespace mdqn::core {
 namespace fs = std::filesystem;
 
 namespace {
+// Round-trips a double through text (std::to_string keeps only 6 decimals).
+std::string exact(double v) {
+  std::ostringstream os;
+  os << std::setprecision(17) << v;
+  return os.str();
+}
+
+// The global CPU generator feeds dropout (transformer.dropout > 0); without its state a resumed run
+// would draw other dropout masks than the uninterrupted one.
+constexpr const char* kTorchRng = "torch_rng.pt";
+
 std::string state_text(const TrainerState& s) {
   std::ostringstream os;
   os << std::setprecision(17) << "mdqn-checkpoint 1\n"
@@ -20,7 +34,7 @@ std::string state_text(const TrainerState& s) {
      << s.smoothed_return << ' ' << s.smoothed_td << ' ' << s.have_smoothed_return << ' ' << s.have_smoothed_td << '\n'
      << s.td_sum << ' ' << s.td_count << '\n'
      << s.summary_return_sum << ' ' << s.summary_td_sum << ' ' << s.summary_episodes << ' ' << s.summary_td_episodes << '\n'
-     << (std::isnan(s.last_eval_return) ? std::string("nan") : std::to_string(s.last_eval_return)) << ' ' << s.wall_seconds << '\n'
+     << (std::isnan(s.last_eval_return) ? std::string("nan") : exact(s.last_eval_return)) << ' ' << s.wall_seconds << '\n'
      << s.rng << '\n';
   return os.str();
 }
@@ -50,12 +64,25 @@ void save_checkpoint(const std::string& run_dir, const TrainerState& state, mode
   torch::save(target, (fresh / "target.pt").string());
   torch::save(optimizer, (fresh / "optimizer.pt").string());
   replay.save((fresh / "replay.bin").string());
-  // state.txt is written last: a checkpoint folder without it is incomplete and never used.
+  {
+    at::Generator gen = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    torch::save(gen.get_state(), (fresh / kTorchRng).string());
+  }
+  // Data on disk before the renames make it the checkpoint (a power loss must not leave a renamed
+  // folder of empty files); state.txt is written last: a folder without it is never used.
+  for (const char* f : {"online.pt", "target.pt", "optimizer.pt", "replay.bin", kTorchRng}) sync_path((fresh / f).string());
   write_file_atomic((fresh / "state.txt").string(), state_text(state));
+  sync_path(fresh.string());
   fs::remove_all(old);
   if (fs::exists(dir)) fs::rename(dir, old);
   fs::rename(fresh, dir);
   fs::remove_all(old);
+  sync_path(run_dir);
+}
+
+void remove_checkpoints(const std::string& run_dir) {
+  for (const char* d : {"checkpoint", "checkpoint.new", "checkpoint.old"}) fs::remove_all(fs::path(run_dir) / d);
 }
 
 bool load_checkpoint(const std::string& run_dir, TrainerState& state, models::QNetwork& online,
@@ -69,6 +96,13 @@ bool load_checkpoint(const std::string& run_dir, TrainerState& state, models::QN
   torch::load(target, (dir / "target.pt").string());
   torch::load(optimizer, (dir / "optimizer.pt").string());
   replay.load((dir / "replay.bin").string());
+  if (fs::exists(dir / kTorchRng)) {  // absent in checkpoints written before it was saved
+    torch::Tensor rng_state;
+    torch::load(rng_state, (dir / kTorchRng).string());
+    at::Generator gen = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    gen.set_state(rng_state);
+  }
   return true;
 }
 

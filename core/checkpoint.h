@@ -32,6 +32,10 @@ struct TrainerState {
 void save_checkpoint(const std::string& run_dir, const TrainerState& state, models::QNetwork& online,
                      models::QNetwork& target, torch::optim::Optimizer& optimizer, const replay::ReplayBuffer& replay);
 
+/// Removes checkpoint/, checkpoint.new/ and checkpoint.old/ of a complete run (also what a kill
+/// between summary.json and the cleanup left behind).
+void remove_checkpoints(const std::string& run_dir);
+
 /// Restores a checkpoint if one exists; returns false when there is none.
 bool load_checkpoint(const std::string& run_dir, TrainerState& state, models::QNetwork& online,
                      models::QNetwork& target, torch::optim::Optimizer& optimizer, replay::ReplayBuffer& replay);

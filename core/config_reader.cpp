@@ -32,8 +32,12 @@ std::string describe(const YAML::Node& node) {
 }
 
 // yaml-cpp keeps the first of two equal keys silently; a typo'd duplicate must not pass unnoticed.
+// Aliases are walked as often as they are used, so `budget` caps the nodes visited: nested aliases
+// ("billion laughs") would otherwise take hours here (found by scripts/reliability/config_fuzz.py).
+constexpr int64_t kMaxNodes = 100000;
 void check_duplicates(const std::string& file, const YAML::Node& node, const std::string& path,
-                      std::vector<ConfigIssue>& issues) {
+                      std::vector<ConfigIssue>& issues, int64_t& budget) {
+  if (--budget < 0) return;
   if (node.IsMap()) {
     std::set<std::string> seen;
     for (const auto& kv : node) {
@@ -44,10 +48,14 @@ void check_duplicates(const std::string& file, const YAML::Node& node, const std
         continue;
       }
       if (!seen.insert(key).second) issues.push_back({file, line_of(kv.first), sub, "duplicate key"});
-      check_duplicates(file, kv.second, sub, issues);
+      check_duplicates(file, kv.second, sub, issues, budget);
+      if (budget < 0) return;
     }
   } else if (node.IsSequence()) {
-    for (const auto& item : node) check_duplicates(file, item, path, issues);
+    for (const auto& item : node) {
+      check_duplicates(file, item, path, issues, budget);
+      if (budget < 0) return;
+    }
   }
 }
 
@@ -61,6 +69,19 @@ void load_recursive(const fs::path& file, std::vector<std::string>& stack, std::
       issues.push_back({stack.back(), 0, "include", "include cycle: " + chain + name});
       return;
     }
+  }
+  // Only regular files of sane size: `include: /dev/zero` would otherwise read forever, and a
+  // folder would read as an empty document (found by scripts/reliability/config_fuzz.py).
+  std::error_code ec;
+  const auto status = fs::status(file, ec);
+  if (!ec && fs::exists(status) && !fs::is_regular_file(status)) {
+    issues.push_back({name, 0, "", "not a regular file (a folder, device or pipe cannot be a config)"});
+    return;
+  }
+  constexpr std::uintmax_t kMaxConfigBytes = 16u << 20;
+  if (!ec && fs::exists(status) && fs::file_size(file, ec) > kMaxConfigBytes && !ec) {
+    issues.push_back({name, 0, "", "file larger than 16 MiB: not a config"});
+    return;
   }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
@@ -88,7 +109,11 @@ void load_recursive(const fs::path& file, std::vector<std::string>& stack, std::
     return;
   }
   const size_t before = issues.size();
-  check_duplicates(name, root, "", issues);
+  int64_t budget = kMaxNodes;
+  check_duplicates(name, root, "", issues, budget);
+  if (budget < 0)
+    issues.push_back({name, line_of(root), "", "more than " + std::to_string(kMaxNodes) +
+                                                    " YAML nodes once aliases are expanded: not a config"});
   if (issues.size() != before) return;
   stack.push_back(name);
   if (YAML::Node inc = root["include"]) {

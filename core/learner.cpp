@@ -1,5 +1,7 @@
 #include "core/learner.h"
 
+#include <cmath>
+
 namespace mdqn::core {
 
 namespace {
@@ -53,11 +55,21 @@ UpdateStats Learner::update(const replay::Batch& b) {
       if (p.grad().defined()) sq += p.grad().pow(2).sum().item<double>();
     s.grad_norm = std::sqrt(sq);
   }
-  optimizer_->step();
+  // One host sync for the three tensor checks (loss.item() below syncs anyway); checked before the
+  // optimizer step so a fault never reaches the weights.
+  const torch::Tensor finite =
+      torch::stack({torch::isfinite(q).all(), torch::isfinite(target).all(), torch::isfinite(loss)}).to(torch::kCPU);
+  const char* names[] = {"Q-values", "TD targets", "TD loss"};
+  for (int i = 0; i < 3 && s.non_finite.empty(); ++i)
+    if (!finite[i].item<bool>()) s.non_finite = names[i];
+  if (s.non_finite.empty() && !std::isfinite(s.grad_norm)) s.non_finite = "gradient norm";
   s.loss = loss.item<double>();
   s.mean_q = q.mean().item<double>();
   torch::Tensor abs_td = td.detach().abs().to(torch::kCPU, torch::kDouble).contiguous();
   s.abs_td.assign(abs_td.data_ptr<double>(), abs_td.data_ptr<double>() + abs_td.numel());
+  for (double p : s.abs_td)
+    if (s.non_finite.empty() && !std::isfinite(p)) s.non_finite = "priorities";
+  if (s.non_finite.empty()) optimizer_->step();
   return s;
 }
 

@@ -2,6 +2,7 @@
 // The DQN learner with full-state-sequence replay (FSSR): every sampled sequence is re-encoded by the
 // current online network and by the target network at each update (architecture.md §2).
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <torch/torch.h>
@@ -18,12 +19,16 @@ struct UpdateStats {
   double grad_norm = 0.0;        ///< global grad norm before clipping
   double mean_q = 0.0;
   std::vector<double> abs_td;    ///< |q - target| per sample, for update_priorities
+  /// Empty when every quantity was finite; else the first non-finite one ("Q-values", "TD targets",
+  /// "TD loss", "gradient norm", "priorities"), and the optimizer step was NOT taken.
+  std::string non_finite;
 };
 
 class Learner {
  public:
   Learner(const AgentConfig& cfg, models::QNetwork online, models::QNetwork target, torch::Device device);
   /// One update: Huber(q - target) weighted by batch.weights, grad-norm clipping, optimizer step.
+  /// A NaN/inf anywhere skips the step and names the quantity in UpdateStats::non_finite.
   UpdateStats update(const replay::Batch& batch);
   /// target <- online (tau = 1) or Polyak with tau.
   void sync_target();

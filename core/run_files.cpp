@@ -34,6 +34,13 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   fs::rename(tmp, target);
 }
 
+void sync_path(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw std::runtime_error("cannot open " + path + " to sync it");
+  ::fsync(fd);
+  ::close(fd);
+}
+
 namespace {
 std::string quote(const std::string& s) {
   std::string o = "\"";

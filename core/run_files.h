@@ -11,6 +11,9 @@ namespace mdqn::core {
 /// sees a half-written file, and a crash leaves the old file (or none).
 void write_file_atomic(const std::string& path, const std::string& text);
 
+/// fsync()s a file or a folder (its entries), so a rename that follows survives a power loss.
+void sync_path(const std::string& path);
+
 /// The per-run result. Keys may be added, never renamed.
 struct RunSummary {
   std::string env, model, variant;

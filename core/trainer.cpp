@@ -107,6 +107,7 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
   const fs::path summary_path = dir / "summary.json";
   if (fs::exists(summary_path)) {
     log::info("trainer", run_dir + " is complete (summary.json exists); skipping");
+    remove_checkpoints(run_dir);
     RunSummary r;
     r.env = cfg.env.id;
     return r;
@@ -192,11 +193,14 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
     if (!baseline && st.step > a.learning_starts && st.step % a.train_freq == 0 && buffer.size() >= a.batch_size) {
       for (int64_t g = 0; g < a.gradient_steps; ++g) {
         replay::Batch batch = buffer.sample(a.batch_size, beta.at(st.step), device);
+        if (options.before_update) options.before_update(online, target, st.updates);
         UpdateStats u = learner.update(batch);
-        if (!std::isfinite(u.loss))
-          throw std::runtime_error("non-finite TD loss (" + std::to_string(u.loss) + ") at step " + std::to_string(st.step) +
-                                   ", update " + std::to_string(st.updates) + "; the last good checkpoint (if any) is kept in " +
-                                   run_dir + "/checkpoint; try a smaller agent.lr or a grad_clip > 0");
+        // Thrown before anything of this update is kept: the checkpoint on disk predates the fault.
+        if (!u.non_finite.empty())
+          throw std::runtime_error("non-finite " + u.non_finite + " (TD loss " + std::to_string(u.loss) + ") at step " +
+                                   std::to_string(st.step) + ", update " + std::to_string(st.updates) +
+                                   "; the last good checkpoint (if any) is kept in " + run_dir +
+                                   "/checkpoint; try a smaller agent.lr or a grad_clip > 0");
         buffer.update_priorities(batch.indices, u.abs_td);
         st.td_sum += u.loss;
         ++st.td_count;
@@ -275,8 +279,7 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
   const RunSummary summary = make_summary(cfg, st);
   torch::save(online, (dir / "model.pt").string());
   write_file_atomic(summary_path.string(), summary.to_json());
-  fs::remove_all(dir / "checkpoint");
-  fs::remove_all(dir / "checkpoint.old");
+  remove_checkpoints(run_dir);
   log::info("trainer", "finished " + run_dir + ": mean smoothed return " +
                            std::to_string(summary.metrics.at("mean_smoothed_return")));
   return summary;

@@ -15,6 +15,8 @@ struct TrainOptions {
   bool show_progress = true;   ///< single-line progress display
   /// Called after every finished episode (for tests and the sweep runner).
   std::function<void(const EpisodeRow&)> on_episode;
+  /// Called before every update with the networks and the update count (fault-injection tests).
+  std::function<void(models::QNetwork& online, models::QNetwork& target, int64_t update)> before_update;
 };
 
 /// Runs the experiment into `run_dir` (created; config.yaml, metrics.csv, train.log, checkpoint/,

@@ -125,8 +125,58 @@ TEST_CASE("Trainer: a non-finite loss stops the run with a clear message", "[cor
   c.agent.optimizer = "adam";
   c.agent.adam_eps = 1e-30;
   const auto run = (dir.path() / "nan").string();
-  CHECK_THROWS_WITH(mdqn::core::train(c, run, quiet()), Catch::Contains("non-finite TD loss"));
+  CHECK_THROWS_WITH(mdqn::core::train(c, run, quiet()), Catch::Contains("non-finite") && Catch::Contains("at step"));
   CHECK_FALSE(fs::exists(fs::path(run) / "summary.json"));
+}
+
+// Fault injection: one NaN weight at update 150 must stop the run there, naming the quantity, and
+// the checkpoint left on disk must be the last good one: resuming from it without the fault gives
+// exactly the uninterrupted run.
+TEST_CASE("Trainer: an injected NaN stops the run and keeps the last good checkpoint", "[core][trainer][slow]") {
+  mdqn::testing::TempDir dir;
+  ExperimentConfig c = tiny("dqn", 300);
+  c.run.checkpoint_every = 60;
+  mdqn::core::train(c, (dir.path() / "straight").string(), quiet());
+  for (const std::string net : {"online", "target"}) {
+    DYNAMIC_SECTION(net) {
+      const auto run = (dir.path() / net).string();
+      auto opts = quiet();
+      opts.before_update = [net](mdqn::models::QNetwork& online, mdqn::models::QNetwork& target, int64_t update) {
+        if (update != 150) return;
+        torch::NoGradGuard no_grad;
+        (net == "online" ? online : target)->parameters()[0].view(-1)[0] = std::numeric_limits<float>::quiet_NaN();
+      };
+      const std::string what = net == "online" ? "non-finite Q-values" : "non-finite TD targets";
+      CHECK_THROWS_WITH(mdqn::core::train(c, run, opts), Catch::Contains(what) && Catch::Contains("update 150"));
+      CHECK(fs::exists(fs::path(run) / "checkpoint" / "state.txt"));
+      CHECK_FALSE(fs::exists(fs::path(run) / "summary.json"));
+      mdqn::core::train(c, run, quiet());
+      CHECK(without_timing_csv(slurp(fs::path(run) / "metrics.csv")) ==
+            without_timing_csv(slurp(dir.path() / "straight" / "metrics.csv")));
+      CHECK(without_wall(slurp(fs::path(run) / "summary.json")) ==
+            without_wall(slurp(dir.path() / "straight" / "summary.json")));
+    }
+  }
+}
+
+// Dropout draws from LibTorch's global CPU generator, which the checkpoint must carry.
+TEST_CASE("Trainer: a run with dropout resumes to the uninterrupted result", "[core][trainer][slow]") {
+  mdqn::testing::TempDir dir;
+  ExperimentConfig c = tiny("transformer", 240);
+  c.model.transformer.dropout = 0.2;
+  c.run.checkpoint_every = 60;
+  mdqn::core::train(c, (dir.path() / "straight").string(), quiet());
+  const auto run = (dir.path() / "killed").string();
+  auto opts = quiet();
+  opts.on_episode = [](const mdqn::core::EpisodeRow& row) {
+    if (row.step > 150) throw Killed{};
+  };
+  CHECK_THROWS_AS(mdqn::core::train(c, run, opts), Killed);
+  mdqn::core::train(c, run, quiet());
+  CHECK(without_timing_csv(slurp(fs::path(run) / "metrics.csv")) ==
+        without_timing_csv(slurp(dir.path() / "straight" / "metrics.csv")));
+  CHECK(without_wall(slurp(fs::path(run) / "summary.json")) ==
+        without_wall(slurp(dir.path() / "straight" / "summary.json")));
 }
 
 TEST_CASE("Trainer: baseline policies act without learning", "[core][trainer]") {
