@@ -1,5 +1,5 @@
-// OpenCV side of the Atari preprocessing; the cv::Mat headers wrap our buffers, nothing is reallocated
-// per frame.
+// Atari preprocessing: OpenCV when the build has it (cv::Mat headers wrap our buffers, nothing is
+// reallocated per frame), else the plain C++ ops of frame_ops.h, which give the same frames.
 #include "envs/atari/atari_preprocessing.h"
 
 #include <algorithm>
@@ -9,17 +9,14 @@
 #ifdef MDQN_HAVE_OPENCV
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#else
+#include "envs/atari/frame_ops.h"
 #endif
 
 namespace mdqn::envs::atari {
 
-bool preprocessing_available() {
-#ifdef MDQN_HAVE_OPENCV
-  return true;
-#else
-  return false;
-#endif
-}
+// Without OpenCV the plain C++ ops of frame_ops.h (same arithmetic, same frames) do the work.
+bool preprocessing_available() { return true; }
 
 FramePreprocessor::FramePreprocessor(PreprocessConfig config, int in_height, int in_width)
     : config_(config), in_h_(in_height), in_w_(in_width) {
@@ -29,10 +26,6 @@ FramePreprocessor::FramePreprocessor(PreprocessConfig config, int in_height, int
   if (config_.screen_size < 0)
     throw std::invalid_argument("FramePreprocessor: screen_size must be >= 0, got " +
                                 std::to_string(config_.screen_size));
-  if ((config_.grayscale || config_.screen_size > 0) && !preprocessing_available())
-    throw std::invalid_argument(
-        "Atari preprocessing (grayscale_obs / screen_size) needs OpenCV, and this build has none "
-        "(MDQN_HAVE_OPENCV=OFF); set grayscale_obs: false and screen_size: 0 for raw 210x160x3 RGB frames");
   pooled_.resize(static_cast<size_t>(in_h_) * in_w_ * 3);
   gray_.resize(static_cast<size_t>(in_h_) * in_w_);
 }
@@ -73,6 +66,15 @@ void FramePreprocessor::apply(const uint8_t* rgb, uint8_t* out) {
   } else {
     cv::Mat dst(side, side, CV_8UC3, out);
     cv::resize(src, dst, cv::Size(side, side), 0, 0, cv::INTER_AREA);
+  }
+#else
+  const int side = config_.screen_size;
+  if (config_.grayscale) {
+    if (side == 0) return rgb_to_gray(rgb, in_h_, in_w_, out);
+    rgb_to_gray(rgb, in_h_, in_w_, gray_.data());
+    resize_area(gray_.data(), in_h_, in_w_, 1, out, side, side);
+  } else {
+    resize_area(rgb, in_h_, in_w_, 3, out, side, side);
   }
 #endif
 }

@@ -2,7 +2,7 @@
 // DQN frame preprocessing on uint8 RGB screens: optional max-pool of the last two frames, OpenCV
 // grayscale (COLOR_RGB2GRAY, as Gymnasium 0.29's GrayScaleObservation), then an OpenCV INTER_AREA
 // resize (ResizeObservation). Order gray -> resize, as the authors' train_pong.py and SB3's WarpFrame.
-// Needs OpenCV (MDQN_HAVE_OPENCV) for grayscale or resize; without it only raw RGB passes through.
+// Without OpenCV (MDQN_HAVE_OPENCV off) frame_ops.h does the same arithmetic in plain C++.
 #include <cstdint>
 #include <vector>
 
@@ -13,13 +13,12 @@ struct PreprocessConfig {
   int screen_size = 84;    ///< square output side in pixels; 0 keeps the input size
 };
 
-/// True when this build has OpenCV, i.e. grayscale and resizing are available.
+/// Grayscale and resizing are available (OpenCV or frame_ops.h); kept for callers that ask.
 bool preprocessing_available();
 
 class FramePreprocessor {
  public:
-  /// Throws std::invalid_argument when the config needs OpenCV and the build has none, or when the
-  /// input size is not positive.
+  /// Throws std::invalid_argument when the input size is not positive.
   FramePreprocessor(PreprocessConfig config, int in_height, int in_width);
 
   /// Output shape: {side, side} grayscale, {side, side, 3} RGB ({H, W} / {H, W, 3} when screen_size 0).

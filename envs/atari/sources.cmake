@@ -5,6 +5,7 @@ if(MDQN_HAVE_ALE)
     ${CMAKE_CURRENT_LIST_DIR}/atari_env.cpp
     ${CMAKE_CURRENT_LIST_DIR}/atari_options.cpp
     ${CMAKE_CURRENT_LIST_DIR}/atari_preprocessing.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/frame_ops.cpp
     ${CMAKE_CURRENT_LIST_DIR}/md5.cpp
   )
   # PUBLIC: registry.cpp and the tests compile the Atari parts only when a backend exists.
