@@ -134,8 +134,13 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
   const double resident = static_cast<double>(b.resident_bytes());
   const double once = static_cast<double>(cfg.capacity) * static_cast<double>(obs_bytes);
   const double naive = static_cast<double>(replay::naive_sequence_bytes(cfg.capacity, obs_bytes, c.T));
-  r.rows.push_back(
-      {"resident bytes (storage + metadata + trees)", resident * mb, resident * mb, resident * mb, "MiB", 1});
+  r.rows.push_back({"resident bytes (everything the buffer holds)", resident * mb, resident * mb, resident * mb,
+                    "MiB", 1});
+  // Per component, from each container's capacity (ReplayBuffer::resident_parts sums to the row above).
+  for (const auto& part : b.resident_parts()) {
+    const double per = static_cast<double>(part.second) / static_cast<double>(cfg.capacity);
+    r.rows.push_back({"  " + part.first + ", per transition", per, per, per, "B", 1});
+  }
   r.rows.push_back({"N x obs_bytes", once * mb, once * mb, once * mb, "MiB", 1});
   r.rows.push_back({"naive two-copies scheme (2 T obs per transition)", naive * mb, naive * mb, naive * mb, "MiB", 1});
   if (!c.frames) {
