@@ -270,6 +270,10 @@ def main(argv):
         pending[ref] = r
     done, failed = skipped, []
     last_note = time.time()
+
+    def on_term(signum, frame):  # `kill` (SIGTERM) cancels as cleanly as Ctrl-C
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, on_term)
     try:
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=30)
