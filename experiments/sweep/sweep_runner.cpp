@@ -9,6 +9,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "core/checkpoint.h"
 #include "core/logging.h"
 #include "core/progress.h"
 #include "core/run_files.h"
@@ -50,8 +51,12 @@ SweepResult run_sweep(const SweepPlan& plan, int jobs, const std::string& mdqn_b
   result.total = static_cast<int>(plan.runs.size());
   std::vector<const PlanRun*> todo;
   for (const auto& r : plan.runs) {
-    if (fs::exists(fs::path(r.dir) / "summary.json")) ++result.skipped;
-    else todo.push_back(&r);
+    if (fs::exists(fs::path(r.dir) / "summary.json")) {
+      ++result.skipped;
+      core::remove_checkpoints(r.dir);  // a kill right after summary.json can leave one behind
+    } else {
+      todo.push_back(&r);
+    }
   }
   core::log::info("sweep", plan.sweep + ": " + std::to_string(result.total) + " runs, " +
                                std::to_string(result.skipped) + " already complete, " + std::to_string(todo.size()) +
