@@ -3,6 +3,7 @@ add_library(mdqn_core
   allocator.cpp
   config_error.cpp
   config_reader.cpp
+  config_text.cpp
   config_yaml_models.cpp
   config_yaml_replay.cpp
   experiment_config.cpp

@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "core/config_text.h"
+
 namespace mdqn::core {
 namespace fs = std::filesystem;
 
@@ -91,13 +93,20 @@ void load_recursive(const fs::path& file, std::vector<std::string>& stack, std::
   std::stringstream buf;
   buf << in.rdbuf();
   const std::string text = buf.str();
-  if (text.find('\0') != std::string::npos) {
-    issues.push_back({name, 0, "", "not a YAML text file (contains NUL bytes)"});
+  int bad_line = 0;
+  if (const std::string problem = config_text_problem(text, bad_line); !problem.empty()) {
+    issues.push_back({name, bad_line, "", problem});
     return;
   }
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // YAML::Load would silently drop every document after a `---`: one document only.
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1) {
+      issues.push_back({name, line_of(docs[1]), "", "more than one YAML document (---): a config is one document"});
+      return;
+    }
+    if (!docs.empty()) root = docs[0];
   } catch (const YAML::Exception& e) {
     issues.push_back({name, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "invalid YAML: " + e.msg});
     return;
@@ -209,7 +218,13 @@ void ConfigReader::issue_at(const std::string& file, const YAML::Node& node, con
                             const std::string& msg) {
   // Overrides come from the command line: their "file" is the --set argument, with no line.
   const bool from_cli = file.rfind("--set", 0) == 0;
-  issues_->push_back({file, from_cli ? 0 : line_of(node), path_of(key), msg});
+  int line = from_cli ? 0 : line_of(node);
+  // yaml-cpp marks an empty (null) value where the NEXT token starts; name the key's line instead.
+  for (const auto& l : layers_)
+    if (!from_cli && node.IsNull() && l.file == file && l.node.IsMap())
+      for (const auto& kv : l.node)
+        if (kv.first.IsScalar() && kv.first.Scalar() == key) line = line_of(kv.first);
+  issues_->push_back({file, line, path_of(key), msg});
 }
 
 void ConfigReader::add_issue(const std::string& key, const std::string& message) {
