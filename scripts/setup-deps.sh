@@ -13,6 +13,7 @@ debian_packages=(
   python3-venv python3-dev
   pybind11-dev   # embedded-Python ALE backend of envs/atari (ale-py from the venv)
   python3-torch  # scripts/check_export.py: exported policies load with stock torch.jit.load (1.13, as libtorch-dev)
+  clang libclang-rt-14-dev  # scripts/reliability: ASan/UBSan build and libFuzzer (libclang_rt.fuzzer)
 )
 
 sudo_cmd=()
