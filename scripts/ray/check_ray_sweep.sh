@@ -212,11 +212,21 @@ node_kill_s=$kill_s
 "$ray_cli" stop --force >/dev/null 2>&1 || true
 
 # 4. No shared filesystem: tasks work in node-local scratch and return the run folders; no --address,
-# so ray_sweep.py starts its own local Ray instance.
+# so ray_sweep.py starts its own local Ray instance. First the local runner is stopped past a
+# checkpoint (in a PID namespace of its own, which takes its children with it): the driver sends that
+# partial run to its task, which resumes it.
+unshare --pid --fork --mount-proc --kill-child bash -c '"$0" sweep --from-plan "$1" -j 2 >/dev/null 2>&1 &
+  for _ in $(seq 1 600); do ls -d "$2"/runs/*/checkpoint >/dev/null 2>&1 && exit 0; sleep 0.05; done; exit 1' \
+  "$mdqn" "$work/plan.json" "$sweep_dir" || true
+seeded=""
+for d in "$sweep_dir"/runs/*/; do [[ -d "$d/checkpoint" && ! -f "$d/summary.json" ]] && seeded=$(basename "$d") && break; done
+[[ -n "$seeded" ]] && ok "local runner stopped with $seeded part done" || bad "no partial run to send"
 t=$(now)
 expect_rc "ray_sweep --no-shared-fs on a local Ray instance" 0 "$py" "$root/scripts/ray_sweep.py" \
   --plan "$work/plan.json" --mdqn "$mdqn" --no-shared-fs --no-table
 copy_s=$(secs "$t" "$(now)")
+[[ -n "$seeded" ]] && grep -q "resuming .* at step" "$sweep_dir/runs/$seeded/train.log" &&
+  ok "the task resumed $seeded from the driver's checkpoint" || bad "copy-back did not resume $seeded"
 compare "$work/local" "$sweep_dir" && ok "copied-back results equal the local runner's" || bad "copy-back vs local"
 
 echo "timings (4 runs, this machine): local runner -j 2 ${local_s} s; Ray cluster ${ray_s} s;" \
