@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # CI check of scripts/ray_sweep.py (issue 13) on a real Ray cluster: a head and two worker nodes on
-# 127.0.0.1 run a tiny sweep (2 models x 2 seeds); its summaries must equal those of the local runner
-# (`mdqn sweep --from-plan`) for the same plan; then the sweep runs again while one Ray worker process
-# is killed mid-run (Ray retries the task, mdqn resumes from its checkpoint), and once more without a
-# shared filesystem (results copied back by the tasks) on a local Ray instance.
+# 127.0.0.1 run a tiny sweep (2 models x 2 seeds); its results must equal those of the local runner
+# (`mdqn sweep --from-plan`) for the same plan. Then the sweep runs again while one Ray worker process
+# is killed mid-run, and again while a whole worker node is killed (Ray retries the task, mdqn resumes
+# from its checkpoint, no run lost or run twice), a run failing by itself is reported and not retried,
+# and copy-back mode (no shared filesystem) runs on a local Ray instance. Bad input exits 2.
 #
 # Everything runs inside fresh network + PID namespaces: the cluster can reach nothing but loopback,
 # and when this script ends every process it started (raylets, GCS, workers, mdqn) dies with it.
@@ -16,14 +17,14 @@ py="$root/.venv/bin/python"
 ray_cli="$root/.venv/bin/ray"
 
 if [[ -z "${MDQN_RAY_CHECK_INSIDE:-}" ]]; then
-  if ! "$py" -c "import ray" 2>/dev/null; then
-    echo "skip: ray is not installed in $root/.venv (scripts/setup-deps.sh installs scripts/requirements.txt)"
-    exit 0
-  fi
-  if ! unshare --net --pid --fork --mount-proc true 2>/dev/null; then
-    echo "skip: cannot create network/PID namespaces (unshare needs root); the check runs as root in CI"
-    exit 0
-  fi
+  [[ -x "$mdqn" ]] || { echo "check_ray_sweep: no mdqn binary at $mdqn" >&2; exit 1; }
+  # Outside CI a missing prerequisite skips (saying why); in CI, where setup-deps installs ray and
+  # the job runs as root, it fails instead of hiding the check.
+  skip() { echo "skip: $1"; [[ -n "${CI:-}" ]] && { echo "FAILED: CI must run this check" >&2; exit 1; }; exit 0; }
+  "$py" -c "import ray" 2>/dev/null ||
+    skip "ray is not installed in $root/.venv (scripts/setup-deps.sh installs scripts/requirements.txt)"
+  unshare --net --pid --fork --mount-proc true 2>/dev/null ||
+    skip "cannot create network/PID namespaces (unshare needs root); the check runs as root in CI"
   t0=$(date +%s)
   rc=0
   MDQN_RAY_CHECK_INSIDE=1 timeout --kill-after=10 480 \
