@@ -35,6 +35,9 @@ bash scripts/export_checks.sh "$build"
 # Sweeps on a real Ray cluster (head + 2 workers on loopback) equal the local runner's (issue 13).
 echo "== ray =="; bash scripts/ray/check_ray_sweep.sh "$build"
 
+# Sanitizers, config fuzzing, determinism, kill-and-resume soak (docs/reliability.md).
+echo "== reliability =="; bash scripts/reliability/ci_checks.sh "$build"
+
 # Parity against the real upstream envs (each script exits non-zero on a mismatch).
 shopt -s nullglob
 parity=(scripts/parity/check_*.sh)
