@@ -48,7 +48,7 @@ def main():
     solo = os.path.join(work, "solo")
     shutil.rmtree(solo, ignore_errors=True)
     subprocess.run([binary, "train", os.path.join(one, "config.yaml"), "--run-dir", solo, "--quiet"], check=True,
-                   stdout=subprocess.DEVNULL)
+                   stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     if su.masked_csv(os.path.join(solo, "metrics.csv")) != su.masked_csv(os.path.join(one, "metrics.csv")):
         failures.append(f"mdqn train of {os.path.basename(one)}/config.yaml: metrics.csv differs from the sweep's")
     if su.masked_json(os.path.join(solo, "summary.json")) != su.masked_json(os.path.join(one, "summary.json")):
