@@ -124,6 +124,15 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
         call(mdqn::ops::selective_scan, nog);
       }));
       unsetenv("MDQN_SCAN_FWD");
+      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..2), same inputs.
+      for (const char* v : {"0", "1", "2"}) {
+        setenv("MDQN_SCAN_CK_VARIANT", v, 1);
+        r.rows.push_back(time_cuda(std::string("chunked variant ") + v + " fwd " + s.label(), reps, inner, [&] {
+          torch::NoGradGuard ng;
+          call(mdqn::ops::selective_scan, nog);
+        }));
+      }
+      unsetenv("MDQN_SCAN_CK_VARIANT");
     }
     r.rows.push_back(fused_fb);
     r.rows.push_back(ref_f);
@@ -154,7 +163,7 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
   }
   // Where the chunked (time-parallel) forward overtakes the sequential one: both forced through
   // MDQN_SCAN_FWD at a mid-size width, N = 16 (selective_scan_cuda.h, kChunkedFwdMinLen).
-  for (int64_t L : {32, 64, 128, 256, 512, 1024}) {
+  for (int64_t L : {8, 16, 32, 64, 256, 1024}) {
     const ScanShape s{16, 1024, L, 16};
     Inputs nog = make(s, false);
     for (const char* k : {"seq", "chunked"}) {

@@ -246,6 +246,17 @@ struct ForceFwdKernel {
   explicit ForceFwdKernel(const char* k) { setenv("MDQN_SCAN_FWD", k, 1); }
   ~ForceFwdKernel() { unsetenv("MDQN_SCAN_FWD"); }
 };
+
+// Runs fn once per mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT 0, 1, 2; CkCfg0..2).
+template <typename F>
+void for_each_variant(F&& fn) {
+  for (const char* v : {"0", "1", "2"}) {
+    INFO("chunked variant " << v);
+    setenv("MDQN_SCAN_CK_VARIANT", v, 1);
+    fn();
+  }
+  unsetenv("MDQN_SCAN_CK_VARIANT");
+}
 }  // namespace
 
 TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CPU op at its boundaries, forced at "
@@ -258,7 +269,7 @@ TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CP
     for (int64_t L : {1, 5, 63, 64, 65, 127, 128, 129, 255, 256, 257, 2047, 2048, 2049, 4097}) {
       Shape s;
       s.Dm = 70, s.L = L, s.N = L % 2 ? 5 : 16, s.G = L % 3 ? 1 : 2;
-      check_against_cpu(s, seed++);
+      for_each_variant([&] { check_against_cpu(s, seed++); });
     }
   }
   SECTION("every combination of D, z, delta_bias and softplus; N 1 and 16") {
@@ -266,7 +277,7 @@ TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CP
       Shape s;
       s.L = 300, s.N = mask % 2 ? 1 : 16, s.Dm = 8;
       s.has_D = mask & 1, s.has_z = mask & 2, s.has_bias = mask & 4, s.softplus = mask & 8;
-      check_against_cpu(s, seed++);
+      for_each_variant([&] { check_against_cpu(s, seed++); });
     }
   }
   SECTION("strided inputs and edge values") {
@@ -275,22 +286,22 @@ TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CP
     auto in = make_inputs(s, 1100);
     for (int i : {0, 1, 6}) in[i] = in[i].transpose(0, 1).contiguous().transpose(0, 1);
     for (int i : {3, 4}) in[i] = torch::cat({in[i], in[i]}, -1).narrow(-1, 1, s.L);  // no 16-byte loads
-    check_against_cpu(s, 1100, 1.0, &in);
+    for_each_variant([&] { check_against_cpu(s, 1100, 1.0, &in); });
     auto big = make_inputs(s, 1101);
     big[1] = big[1] + 25.0, big[2] = big[2] * 0.01;  // softplus identity branch
     // dt ~ 25 over 301 steps makes dA a sum of large terms with cancellation; the (unchanged)
     // backward kernel's float32 dA lands 0.25% off the float64 one there (seen on H100), so this
     // case widens the tolerances; out, the chunked forward's own output, meets them at scale 1.
-    check_against_cpu(s, 1101, 4.0, &big);
+    for_each_variant([&] { check_against_cpu(s, 1101, 4.0, &big); });
     auto neg = make_inputs(s, 1102);
     neg[1] = neg[1] - 30.0;  // softplus series branch, decay -> 1
-    check_against_cpu(s, 1102, 1.0, &neg);
+    for_each_variant([&] { check_against_cpu(s, 1102, 1.0, &neg); });
     auto mid = make_inputs(s, 1103);
     mid[1] = mid[1] * 8.0 - 7.0;  // both sides of the series' -5 switch
-    check_against_cpu(s, 1103, 1.0, &mid);
+    for_each_variant([&] { check_against_cpu(s, 1103, 1.0, &mid); });
     auto under = make_inputs(s, 1104);
     under[2] = under[2] * 400.0 - 100.0;  // decay underflows to 0
-    check_against_cpu(s, 1104, 1.0, &under);
+    for_each_variant([&] { check_against_cpu(s, 1104, 1.0, &under); });
   }
 }
 
@@ -307,14 +318,11 @@ TEST_CASE("selective_scan cuda: the chunked and sequential forwards agree on the
   const auto call = [&] {
     return mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), true).cpu();
   };
-  torch::Tensor seq, chunked;
+  torch::Tensor seq;
   {
     const ForceFwdKernel f("seq");
     seq = call();
   }
-  {
-    const ForceFwdKernel f("chunked");
-    chunked = call();
-  }
-  CHECK(mismatch(chunked.to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == "");
+  const ForceFwdKernel f("chunked");
+  for_each_variant([&] { CHECK(mismatch(call().to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == ""); });
 }

@@ -1,61 +1,46 @@
 #pragma once
 // Long-sequence forward of the float32 selective scan (spec §5.1-5.3, issue 8): time-parallel.
-// A block is kCkRows channels of one (batch, B/C group); a channel is kCkTL lanes of a warp, each
-// lane owning kCkItems consecutive steps of a kCkChunk-step chunk; a thread holds kCkChan channels so
-// that one shared-memory read of B_t, C_t serves both. Per state n, each lane composes its steps'
+// A block is Cfg::kRows channels of one (batch, B/C group); a channel is Cfg::kTL lanes of a warp,
+// each lane owning kCkItems consecutive steps of a kChunk-step chunk; a thread holds kChan channels
+// so that one shared-memory read of B_t, C_t serves them all. Per state n, each lane composes its steps'
 // affine maps (a, b) = (exp2(dt A log2e), dt u B), a kCkTL-lane shuffle scan turns the lane totals
 // into the state entering each lane (seeded with the state carried from the previous chunk), and
 // y += C h is accumulated over n in registers. B and C, shared by all the block's channels, are
 // staged in shared memory one kCkTile-step tile ahead with cp.async (so L2 serves them once per
 // block, not once per channel). Only the state at each chunk's end leaves the scan (shared memory).
+#include "models/ops/selective_scan/selective_scan_chunked_util.cuh"
 #include "models/ops/selective_scan/selective_scan_kernel.cuh"
 
 namespace mdqn::ops::cuda::detail {
 
-constexpr int kCkTL = 8;                              // lanes per channel: 3 shuffle steps per scan
-constexpr int kCkItems = 8;                           // consecutive steps per lane
-constexpr int kCkChan = 2;                            // channels per thread
-constexpr int kCkWarps = 8;
-constexpr int kCkThreads = 32 * kCkWarps;
-constexpr int kCkChunk = kCkTL * kCkItems;            // 64 steps per scan
-constexpr int kCkTile = 2 * kCkChunk;                 // 128 steps of B/C per staged tile
-constexpr int kCkRows = kCkWarps * (32 / kCkTL) * kCkChan;  // 64 channels per block
-constexpr int kCkNMax = 16;                           // states held in shared memory (N <= 16)
-constexpr int kCkRowPad = kCkTile + kCkTile / 8;
-// 4 floats of padding per 32: the 8 lanes of a channel read 32-byte runs, which without it would
-// put lanes 0 and 4 on the same banks.
-__host__ __device__ constexpr int ck_pad(int t) { return t + (t / 32) * 4; }
-
-__device__ __forceinline__ float ex2_approx(float x) {
-  float y;
-  asm("ex2.approx.ftz.f32 %0, %1;" : "=f"(y) : "f"(x));
-  return y;
-}
-
-// Thresholded softplus with hardware exp/log: log1pf costs ~25 instructions per step, a large share
-// of the whole forward at N = 16. Below -5, 1 + e loses e's low bits, so use log1p's series there.
-__device__ __forceinline__ float softplus_fast(float x) {
-  const float e = __expf(x);
-  const float s = x > -5.f ? __logf(1.f + e) : e * (1.f - e * (0.5f - e * (1.f / 3.f)));
-  return x > 20.f ? x : s;
-}
-
-__device__ __forceinline__ void cp_async16(float* smem, const float* gmem) {
-  const unsigned s = static_cast<unsigned>(__cvta_generic_to_shared(smem));
-  asm volatile("cp.async.cg.shared.global [%0], [%1], 16;" ::"r"(s), "l"(gmem) : "memory");
-}
-__device__ __forceinline__ void cp_async_commit() { asm volatile("cp.async.commit_group;" ::: "memory"); }
-__device__ __forceinline__ void cp_async_wait_prev() { asm volatile("cp.async.wait_group 1;" ::: "memory"); }
+// One mapping of the chunked forward. TL lanes per channel (log2 TL shuffle rounds per scan), WARPS
+// warps per block, CHAN channels per thread, MINB blocks per SM asked of the register allocator.
+template <int TL, int WARPS, int CHAN, int MINB>
+struct CkCfg {
+  static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB;
+  static constexpr int kThreads = 32 * WARPS;
+  static constexpr int kChunk = TL * kCkItems;            // steps per scan
+  static constexpr int kRows = WARPS * (32 / TL) * CHAN;  // channels per block
+  static_assert(kCkTile % kChunk == 0, "a tile holds whole chunks");
+};
+// The variants the benchmark compares (MDQN_SCAN_CK_VARIANT selects one; the tests run them all):
+// 0: 8 lanes x 8 steps, 2 channels per thread, 8 warps; 1: 4 lanes (one fewer shuffle round, and
+// at (16, 2048) exactly one wave of blocks), 4 warps; 2: one channel per thread, fewer registers,
+// three blocks per SM.
+using CkCfg0 = CkCfg<8, 8, 2, 2>;
+using CkCfg1 = CkCfg<4, 4, 2, 4>;
+using CkCfg2 = CkCfg<8, 8, 1, 3>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 
 // Stages B and C over steps [t0, t0 + kCkTile) into buf: 16-byte cp.async where the row allows it,
 // else guarded scalar loads, zero past L (those steps are masked to the identity anyway).
+template <int kThreads>
 __device__ __forceinline__ void ck_stage(CkTileBuf& buf, const SelectiveScanParams& p, const float* Bg,
                                          const float* Cg, int64_t t0, int vec) {
   constexpr int kQ = kCkTile / 4;
   const int per = p.dstate * kQ;
-  for (int idx = threadIdx.x; idx < 2 * per; idx += kCkThreads) {
+  for (int idx = threadIdx.x; idx < 2 * per; idx += kThreads) {
     const int which = idx >= per, rem = idx - which * per, n = rem / kQ, q = rem % kQ;
     const float* src = which ? Cg + n * p.C_n_stride : Bg + n * p.B_n_stride;
     const int64_t ls = which ? p.C_l_stride : p.B_l_stride, t = t0 + 4 * q;
@@ -69,23 +54,12 @@ __device__ __forceinline__ void ck_stage(CkTileBuf& buf, const SelectiveScanPara
   }
 }
 
-// Stores a lane's kCkItems outputs from t0 (16-byte stores when the row allows), guarded at L.
-__device__ __forceinline__ void ck_store(float* base, int64_t stride, int64_t t0, int64_t L, bool vec,
-                                         const float (&v)[kCkItems]) {
-  if (vec && t0 + kCkItems <= L) {
-    float4* q = reinterpret_cast<float4*>(base + t0);
-#pragma unroll
-    for (int j = 0; j < kCkItems / 4; ++j) q[j] = make_float4(v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]);
-    return;
-  }
-#pragma unroll
-  for (int k = 0; k < kCkItems; ++k)
-    if (t0 + k < L) base[(t0 + k) * stride] = v[k];
-}
-
 // grid (ngroups * tiles_per_group, batch); needs dstate <= kCkNMax.
-__global__ void __launch_bounds__(kCkThreads, 2)
+template <class Cfg>
+__global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
     scan_fwd_chunked_kernel(const SelectiveScanParams p, int vec, int64_t tiles_per_group) {
+  constexpr int kCkTL = Cfg::kTL, kCkChan = Cfg::kChan, kCkThreads = Cfg::kThreads;
+  constexpr int kCkChunk = Cfg::kChunk, kCkRows = Cfg::kRows;
   __shared__ __align__(16) float sBC[2][2][kCkNMax][kCkRowPad];  // double-buffered B/C tiles
   __shared__ float sA2[kCkRows][kCkNMax + 1];  // A * log2e; +1 column: channel rows on distinct banks
   __shared__ float sH[kCkRows][kCkNMax + 1];   // state at the end of the previous chunk
@@ -121,10 +95,10 @@ __global__ void __launch_bounds__(kCkThreads, 2)
   const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
   const int64_t n_tiles = (L + kCkTile - 1) / kCkTile;
 
-  ck_stage(sBC[0], p, Bg, Cg, 0, vec);
+  ck_stage<kCkThreads>(sBC[0], p, Bg, Cg, 0, vec);
   cp_async_commit();
   for (int64_t j = 0; j < n_tiles; ++j) {
-    if (j + 1 < n_tiles) ck_stage(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kCkTile, vec);
+    if (j + 1 < n_tiles) ck_stage<kCkThreads>(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kCkTile, vec);
     cp_async_commit();  // possibly empty: keeps "all but the newest group" meaning tile j
     cp_async_wait_prev();
     __syncthreads();

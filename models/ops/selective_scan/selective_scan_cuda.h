@@ -65,7 +65,11 @@ struct ScanBwdWorkspace {
 
 /// Shortest sequence the forward runs on the time-parallel chunked kernel (N <= 16); shorter ones,
 /// the RL regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
-constexpr int64_t kChunkedFwdMinLen = 256;
+constexpr int64_t kChunkedFwdMinLen = 32;
+/// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..2); the
+/// environment variable MDQN_SCAN_CK_VARIANT=0|1|2 overrides it (benchmark and tests).
+constexpr int kChunkedFwdVariant = 0;
+int chunked_fwd_variant();
 
 /// Whether launch_fwd_f32 takes the chunked kernel for `p` (MDQN_SCAN_FWD=seq|chunked forces one).
 bool use_chunked_fwd(const SelectiveScanParams& p);

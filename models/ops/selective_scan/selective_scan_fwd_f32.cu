@@ -20,14 +20,40 @@ bool use_chunked_fwd(const SelectiveScanParams& p) {
   return p.seqlen >= kChunkedFwdMinLen;
 }
 
+namespace {
+
+// The chunked kernel for mapping Cfg; blocks of one (batch, group) never span two groups.
+template <class Cfg>
+void launch_chunked(const SelectiveScanParams& p, int vec, CUstream_st* stream) {
+  static const bool carveout = [] {  // 3-4 blocks per SM need most of the SM's memory as shared
+    if (Cfg::kMinBlocks > 2)
+      cudaFuncSetAttribute(detail::scan_fwd_chunked_kernel<Cfg>, cudaFuncAttributePreferredSharedMemoryCarveout,
+                           cudaSharedmemCarveoutMaxShared);
+    return true;
+  }();
+  (void)carveout;
+  const int64_t tiles = (p.dim_per_group + Cfg::kRows - 1) / Cfg::kRows;
+  const dim3 grid(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch));
+  detail::scan_fwd_chunked_kernel<Cfg><<<grid, Cfg::kThreads, 0, stream>>>(p, vec, tiles);
+}
+
+}  // namespace
+
+int chunked_fwd_variant() {
+  if (const char* v = std::getenv("MDQN_SCAN_CK_VARIANT"); v && *v >= '0' && *v <= '2' && !v[1]) return *v - '0';
+  return kChunkedFwdVariant;
+}
+
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
   if (p.batch * p.dim == 0 || p.seqlen == 0) return;
   int vec = detail::vec_mask(p);
   if (use_chunked_fwd(p)) {
     if (detail::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride)) vec |= detail::kVecOut;
-    const int64_t tiles = (p.dim_per_group + detail::kCkRows - 1) / detail::kCkRows;
-    const dim3 grid(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch));
-    detail::scan_fwd_chunked_kernel<<<grid, detail::kCkThreads, 0, stream>>>(p, vec, tiles);
+    switch (chunked_fwd_variant()) {
+      case 1: launch_chunked<detail::CkCfg1>(p, vec, stream); break;
+      case 2: launch_chunked<detail::CkCfg2>(p, vec, stream); break;
+      default: launch_chunked<detail::CkCfg0>(p, vec, stream); break;
+    }
     detail::check_launch("scan_fwd_chunked_kernel");
     return;
   }

@@ -1,0 +1,54 @@
+#pragma once
+// Device helpers of the chunked long-sequence forward (selective_scan_chunked.cuh): hardware exp2,
+// a cheaper softplus, cp.async wrappers, the bank-conflict padding of the B/C tiles and a guarded
+// vector store.
+#include <cuda_runtime.h>
+
+#include <cstdint>
+
+namespace mdqn::ops::cuda::detail {
+
+constexpr int kCkItems = 8;   // consecutive steps per lane (two 16-byte loads per row)
+constexpr int kCkTile = 128;  // steps of B/C per staged shared-memory tile
+constexpr int kCkNMax = 16;   // states held in shared memory (N <= 16)
+constexpr int kCkRowPad = kCkTile + kCkTile / 8;
+// 4 floats of padding per 32: with 8 lanes per channel, a quarter-warp reads eight 32-byte runs,
+// which without it would put lanes 0 and 4 on the same banks.
+__host__ __device__ constexpr int ck_pad(int t) { return t + (t / 32) * 4; }
+
+__device__ __forceinline__ float ex2_approx(float x) {
+  float y;
+  asm("ex2.approx.ftz.f32 %0, %1;" : "=f"(y) : "f"(x));
+  return y;
+}
+
+// Thresholded softplus with hardware exp/log: log1pf costs ~25 instructions per step, a large share
+// of the whole forward at N = 16. Below -5, 1 + e loses e's low bits, so use log1p's series there.
+__device__ __forceinline__ float softplus_fast(float x) {
+  const float e = __expf(x);
+  const float s = x > -5.f ? __logf(1.f + e) : e * (1.f - e * (0.5f - e * (1.f / 3.f)));
+  return x > 20.f ? x : s;
+}
+
+__device__ __forceinline__ void cp_async16(float* smem, const float* gmem) {
+  const unsigned s = static_cast<unsigned>(__cvta_generic_to_shared(smem));
+  asm volatile("cp.async.cg.shared.global [%0], [%1], 16;" ::"r"(s), "l"(gmem) : "memory");
+}
+__device__ __forceinline__ void cp_async_commit() { asm volatile("cp.async.commit_group;" ::: "memory"); }
+__device__ __forceinline__ void cp_async_wait_prev() { asm volatile("cp.async.wait_group 1;" ::: "memory"); }
+
+// Stores a lane's kCkItems outputs from t0 (16-byte stores when the row allows), guarded at L.
+__device__ __forceinline__ void ck_store(float* base, int64_t stride, int64_t t0, int64_t L, bool vec,
+                                         const float (&v)[kCkItems]) {
+  if (vec && t0 + kCkItems <= L) {
+    float4* q = reinterpret_cast<float4*>(base + t0);
+#pragma unroll
+    for (int j = 0; j < kCkItems / 4; ++j) q[j] = make_float4(v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]);
+    return;
+  }
+#pragma unroll
+  for (int k = 0; k < kCkItems; ++k)
+    if (t0 + k < L) base[(t0 + k) * stride] = v[k];
+}
+
+}  // namespace mdqn::ops::cuda::detail
