@@ -94,14 +94,15 @@ const uint8_t* SequenceStore::first_obs(int64_t g0) const {
   // Keys ascend from the head: binary search over the logical positions.
   const int64_t n = static_cast<int64_t>(first_key_.size());
   int64_t lo = 0, hi = first_count_;
+  auto at_pos = [&](int64_t pos) { return first_head_ + pos < n ? first_head_ + pos : first_head_ + pos - n; };
   while (lo < hi) {
     const int64_t mid = (lo + hi) / 2;
-    if (first_key_[(first_head_ + mid) % n] < g0)
+    if (first_key_[at_pos(mid)] < g0)
       lo = mid + 1;
     else
       hi = mid;
   }
-  const int64_t at = (first_head_ + lo) % n;
+  const int64_t at = at_pos(lo);
   if (lo == first_count_ || first_key_[at] != g0)
     throw std::logic_error("SequenceStore: no first observation for the episode starting at transition " +
                            std::to_string(g0));
@@ -137,7 +138,9 @@ ReadyRange SequenceStore::add(int64_t action, double reward, const uint8_t* next
                                             "begin_episode(o_0) before adding more transitions");
   const int64_t g = added_;
   const int64_t s = g % opt_.capacity;
-  std::memcpy(&obs_ring_[(g % ring_slots_) * opt_.obs_bytes], next_obs, opt_.obs_bytes);
+  last_slot_ = s;
+  last_ring_ = g % ring_slots_;
+  std::memcpy(&obs_ring_[last_ring_ * opt_.obs_bytes], next_obs, opt_.obs_bytes);
   set_action(s, action);
   reward_[s] = static_cast<float>(reward);
   set_flags(g, static_cast<uint8_t>((terminated ? kTerminated : 0) | (truncated ? kTruncated : 0) |
@@ -161,21 +164,26 @@ ReadyRange SequenceStore::mark_ready(int64_t begin, int64_t end) {
 }
 
 bool SequenceStore::ready(int64_t slot) const {
-  return slot >= 0 && slot < stored() && (flags(global_of(slot)) & kReady);
+  if (slot < 0 || slot >= stored()) return false;
+  int64_t g, r;
+  locate(slot, &g, &r);
+  return flags_at(r) & kReady;
 }
 
-SequenceStore::Row SequenceStore::row_of(int64_t g) const {
+SequenceStore::Row SequenceStore::row_of(int64_t g, int64_t s, int64_t r) const {
   // Same arithmetic (double accumulation, then one float rounding) as storing it at ready time.
   Row row;
-  row.action = action_at(g % opt_.capacity);
+  row.action = action_at(s);
   double ret = 0.0, discount = 1.0;
   uint8_t last = 0;
   for (int64_t j = g; j < added_; ++j) {
-    ret += discount * static_cast<double>(reward_[j % opt_.capacity]);
+    ret += discount * static_cast<double>(reward_[s]);
     discount *= opt_.gamma;
     ++row.k;
-    last = flags(j);
+    last = flags_at(r);
     if ((last & (kTerminated | kTruncated)) || row.k == opt_.n_step) break;
+    if (++s == opt_.capacity) s = 0;
+    if (++r == ring_slots_) r = 0;
   }
   double boot = discount;
   if (last & kTerminated)
@@ -188,29 +196,34 @@ SequenceStore::Row SequenceStore::row_of(int64_t g) const {
 }
 
 SequenceStore::Row SequenceStore::write_row(int64_t slot, uint8_t* obs, uint8_t* next) const {
-  const int64_t g = global_of(slot);
-  const Row row = row_of(g);
+  int64_t g, r0;
+  locate(slot, &g, &r0);
+  const Row row = row_of(g, slot, r0);
   // t is needed exactly only when t < W (then o_0 or padding enters a window); W stands for "W or
   // more". The flags of g-W+1..g are never overwritten (flag ring of N+W).
   int64_t t = window_;
-  for (int64_t i = 0; i < window_ && i <= g; ++i)
-    if (flags(g - i) & kFirst) {
+  for (int64_t i = 0, r = r0; i < window_ && i <= g; ++i) {
+    if (flags_at(r) & kFirst) {
       t = i;
       break;
     }
-  write_window(g, t, 0, obs);
-  write_window(g, t, row.k, next);
+    r = r == 0 ? ring_slots_ - 1 : r - 1;
+  }
+  write_window(g, r0, t, 0, obs);
+  write_window(g, r0, t, row.k, next);
   return row;
 }
 
-void SequenceStore::write_window(int64_t g, int64_t t, int64_t m, uint8_t* dst) const {
+void SequenceStore::write_window(int64_t g, int64_t r, int64_t t, int64_t m, uint8_t* dst) const {
   // The window ends at o_j, j = t + m. Observation o_i (i >= 1) lies at ring slot g - t + i - 1,
-  // which for the window's positions does not depend on t: slot g - 1 + m - (T - 1) + p.
+  // which for the window's positions does not depend on t: slot g - 1 + m - (T - 1) + p, i.e. ring
+  // position r + that offset (r = g mod (N+W); the offset is within one ring length either way).
+  auto wrap = [&](int64_t x) { return x < 0 ? x + ring_slots_ : x >= ring_slots_ ? x - ring_slots_ : x; };
   const int64_t ob = opt_.obs_bytes;
   const int64_t T = opt_.sequence_length;
   const int64_t j = t + m;
   if (window_ == 1) {
-    const uint8_t* src = j == 0 ? first_obs(g - t) : &obs_ring_[((g - 1 + m) % ring_slots_) * ob];
+    const uint8_t* src = j == 0 ? first_obs(g - t) : &obs_ring_[wrap(r - 1 + m) * ob];
     for (int64_t p = 0; p < T; ++p) std::memcpy(dst + p * ob, src, ob);
     return;
   }
@@ -228,7 +241,7 @@ void SequenceStore::write_window(int64_t g, int64_t t, int64_t m, uint8_t* dst) 
   }
   if (p >= T) return;
   int64_t count = T - p;
-  const int64_t ring = (g - 1 + m - (T - 1) + p) % ring_slots_;
+  const int64_t ring = wrap(r - 1 + m - (T - 1) + p);
   const int64_t run = std::min(count, ring_slots_ - ring);
   std::memcpy(dst + p * ob, &obs_ring_[ring * ob], run * ob);
   count -= run;
@@ -274,6 +287,8 @@ void SequenceStore::load(BinaryReader& r) {
   episode_len_ = r.pod<int64_t>("episode length");
   open_ = r.pod<uint8_t>("episode flag") != 0;
   action_width_ = r.pod<int64_t>("action width");
+  last_slot_ = added_ > 0 ? (added_ - 1) % n : 0;
+  last_ring_ = added_ > 0 ? (added_ - 1) % ring_slots_ : 0;
   if (added_ < 0 || episodes_ < 0 || episode_len_ < 0 || episode_len_ > added_ ||
       (action_width_ != 1 && action_width_ != 2 && action_width_ != 4))
     throw std::runtime_error("replay checkpoint " + r.path() + ": corrupt counters");

@@ -90,17 +90,25 @@ class SequenceStore {
  private:
   static constexpr uint8_t kTerminated = 1, kTruncated = 2, kFirst = 4, kReady = 8;
 
-  uint8_t flags(int64_t g) const {
-    const int64_t r = g % ring_slots_;
-    return static_cast<uint8_t>((flags_[r >> 1] >> ((r & 1) * 4)) & 15);
-  }
+  uint8_t flags(int64_t g) const { return flags_at(g % ring_slots_); }
+  /// By ring position r = g mod (N+W): the sampling loops step r themselves (a 64-bit modulo per
+  /// flag read was a measurable share of a 64-row batch).
+  uint8_t flags_at(int64_t r) const { return static_cast<uint8_t>((flags_[r >> 1] >> ((r & 1) * 4)) & 15); }
   void set_flags(int64_t g, uint8_t f);
-  int64_t global_of(int64_t slot) const { return added_ - 1 - ((added_ - 1 - slot) % opt_.capacity); }
+  /// Global number g and ring position r of the transition in `slot`, from the cursors of the
+  /// newest transition without a division (five 64-bit modulos per sampled row were measurable).
+  void locate(int64_t slot, int64_t* g, int64_t* r) const {
+    int64_t d = last_slot_ - slot;
+    if (d < 0) d += opt_.capacity;
+    *g = added_ - 1 - d;
+    *r = last_ring_ - d;
+    if (*r < 0) *r += ring_slots_;
+  }
   int64_t action_at(int64_t slot) const;
   void set_action(int64_t slot, int64_t action);
   ReadyRange mark_ready(int64_t begin, int64_t end);
-  Row row_of(int64_t g) const;
-  void write_window(int64_t g, int64_t t, int64_t m, uint8_t* dst) const;
+  Row row_of(int64_t g, int64_t s, int64_t r) const;
+  void write_window(int64_t g, int64_t r, int64_t t, int64_t m, uint8_t* dst) const;
   const uint8_t* first_obs(int64_t g0) const;
   void push_first(int64_t g0, const uint8_t* obs);
 
@@ -117,6 +125,7 @@ class SequenceStore {
   std::vector<int64_t> first_key_;
   int64_t first_head_ = 0, first_count_ = 0;
   int64_t added_ = 0;     // transitions ever added (G)
+  int64_t last_slot_ = 0, last_ring_ = 0;  // (added_ - 1) mod N and mod (N+W)
   int64_t episodes_ = 0;  // episodes ever begun
   int64_t episode_len_ = 0;
   bool open_ = false;

@@ -37,19 +37,21 @@ SumTree::SumTree(int64_t capacity, bool track_min) : capacity_(capacity), base_(
 }
 
 void SumTree::refresh_block(int64_t block) {
-  // Recomputed from the leaves in index order (find() accumulates in the same order), so a block sum
-  // is exactly the sum its scan reaches and no error accumulates over updates.
+  // Recomputed from the leaves (never incremented), so no error accumulates over updates. Four
+  // independent accumulators: one dependent chain of 64 adds was the bulk of an update.
   const int64_t lo = block * kBlock, hi = std::min(capacity_, lo + kBlock);
-  double sum = 0.0;
-  float mn = kInf;
-  for (int64_t i = lo; i < hi; ++i) {
-    sum += static_cast<double>(leaves_[i]);
-    if (leaves_[i] > 0.f) mn = std::min(mn, leaves_[i]);
-  }
+  double acc[4] = {0.0, 0.0, 0.0, 0.0};
+  int64_t i = lo;
+  for (; i + 4 <= hi; i += 4)
+    for (int l = 0; l < 4; ++l) acc[l] += static_cast<double>(leaves_[i + l]);
+  for (; i < hi; ++i) acc[0] += static_cast<double>(leaves_[i]);
   int64_t node = base_ + block;
-  nodes_[node] = sum;
+  nodes_[node] = (acc[0] + acc[1]) + (acc[2] + acc[3]);
   for (node >>= 1; node >= 1; node >>= 1) nodes_[node] = nodes_[2 * node] + nodes_[2 * node + 1];
   if (min_nodes_.empty()) return;
+  float mn = kInf;
+  for (i = lo; i < hi; ++i)
+    if (leaves_[i] > 0.f) mn = std::min(mn, leaves_[i]);
   node = base_ + block;
   min_nodes_[node] = mn;
   for (node >>= 1; node >= 1; node >>= 1) min_nodes_[node] = std::min(min_nodes_[2 * node], min_nodes_[2 * node + 1]);
@@ -104,17 +106,41 @@ int64_t SumTree::find(double u) const {
       node = left + 1;
     }
   }
-  // Scan the block; if rounding carried u past its last leaf, the last positive leaf is the answer.
+  // Scan the block in groups of 8 (a group sum has a short dependency chain), then the group's
+  // leaves. Rounding can carry u past the last leaf reached: the last positive leaf seen is the
+  // answer then (u >= acc holds throughout, so an entered group has a positive leaf).
+  constexpr int64_t kGroup = 8;
   const int64_t lo = (node - base_) * kBlock, hi = std::min(capacity_, lo + kBlock);
   double acc = 0.0;
-  int64_t last_positive = lo;
-  for (int64_t i = lo; i < hi; ++i) {
-    if (leaves_[i] <= 0.f) continue;
-    acc += static_cast<double>(leaves_[i]);
-    last_positive = i;
-    if (u < acc) return i;
+  int64_t last_positive = -1;
+  for (int64_t g = lo; g < hi; g += kGroup) {
+    const int64_t end = std::min(hi, g + kGroup);
+    double group = 0.0;
+    if (end - g == kGroup) {
+      const float* x = &leaves_[g];
+      group = ((double(x[0]) + double(x[1])) + (double(x[2]) + double(x[3]))) +
+              ((double(x[4]) + double(x[5])) + (double(x[6]) + double(x[7])));
+    } else {
+      for (int64_t i = g; i < end; ++i) group += static_cast<double>(leaves_[i]);
+    }
+    if (!(group > 0.0)) continue;
+    if (u < acc + group) {
+      for (int64_t i = g; i < end; ++i) {
+        if (leaves_[i] <= 0.f) continue;
+        acc += static_cast<double>(leaves_[i]);
+        last_positive = i;
+        if (u < acc) return i;
+      }
+      return last_positive;
+    }
+    acc += group;
+    for (int64_t i = end - 1; i >= g; --i)
+      if (leaves_[i] > 0.f) {
+        last_positive = i;
+        break;
+      }
   }
-  return last_positive;
+  return last_positive >= 0 ? last_positive : lo;
 }
 
 void SumTree::sample_stratified(int64_t k, Rng& rng, int64_t* out) const {

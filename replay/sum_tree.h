@@ -11,8 +11,8 @@ namespace mdqn::replay {
 
 /// Leaves 0..capacity-1 hold priorities as float32 (4 bytes each: a double leaf plus a full binary
 /// tree cost 16-21 bytes per transition, more than the metadata of a 25-dim transition). Leaves are
-/// grouped in blocks of kBlock; each block's sum is recomputed in double from its leaves, in index
-/// order, on every update, and a binary tree of doubles over the blocks holds the partial sums. So
+/// grouped in blocks of kBlock; each block's sum is recomputed in double from its leaves (4 lanes)
+/// on every update, and a binary tree of doubles over the blocks holds the partial sums. So
 /// sums are doubles that never drift (no incremental updates) and the tree costs about
 /// 4 + 16 / kBlock bytes per leaf. With track_min, a float tree of per-block minima of the positive
 /// leaves is kept as well (about 8 / kBlock bytes per leaf), and nothing otherwise.
