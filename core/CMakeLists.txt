@@ -8,6 +8,7 @@ add_library(mdqn_core
   config_yaml_replay.cpp
   experiment_config.cpp
   checkpoint.cpp
+  flat_optimizer.cpp
   learner.cpp
   logging.cpp
   progress.cpp

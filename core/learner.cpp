@@ -5,15 +5,14 @@
 namespace mdqn::core {
 
 namespace {
-std::unique_ptr<torch::optim::Optimizer> make_optimizer(const AgentConfig& c, models::QNetwork& net) {
-  if (c.optimizer == "adamw") {
-    torch::optim::AdamWOptions o(c.lr);
-    o.weight_decay(c.weight_decay).eps(c.adam_eps).amsgrad(c.amsgrad);
-    return std::make_unique<torch::optim::AdamW>(net->parameters(), o);
-  }
-  torch::optim::AdamOptions o(c.lr);
-  o.eps(c.adam_eps).amsgrad(c.amsgrad);
-  return std::make_unique<torch::optim::Adam>(net->parameters(), o);
+std::unique_ptr<FlatAdam> make_optimizer(const AgentConfig& c, models::QNetwork& net) {
+  FlatAdamOptions o;
+  o.lr = c.lr;
+  o.eps = c.adam_eps;
+  o.amsgrad = c.amsgrad;
+  o.decoupled_weight_decay = c.optimizer == "adamw";
+  o.weight_decay = o.decoupled_weight_decay ? c.weight_decay : 0.0;  // Adam here is weight-decay free
+  return std::make_unique<FlatAdam>(net->parameters(), o);
 }
 }  // namespace
 
@@ -44,17 +43,11 @@ UpdateStats Learner::update(const replay::Batch& b) {
   torch::Tensor td = q - target;
   torch::Tensor per_sample = torch::huber_loss(q, target, at::Reduction::None, cfg_.huber_delta);
   torch::Tensor loss = (b.weights * per_sample).mean();
-  optimizer_->zero_grad();
+  optimizer_->zero_flat_grad();
   loss.backward();
   UpdateStats s;
-  if (cfg_.grad_clip > 0) {
-    s.grad_norm = torch::nn::utils::clip_grad_norm_(online_->parameters(), cfg_.grad_clip);
-  } else {
-    double sq = 0;
-    for (const auto& p : online_->parameters())
-      if (p.grad().defined()) sq += p.grad().pow(2).sum().item<double>();
-    s.grad_norm = std::sqrt(sq);
-  }
+  // Global norm over the flat gradient buffer (one op); clipped only when grad_clip > 0.
+  s.grad_norm = optimizer_->clip_grad_norm(cfg_.grad_clip);
   // One host sync for the three tensor checks (loss.item() below syncs anyway); checked before the
   // optimizer step so a fault never reaches the weights.
   const torch::Tensor finite =

@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include "core/agent_config.h"
+#include "core/flat_optimizer.h"
 #include "models/q_network.h"
 #include "replay/replay_buffer.h"
 
@@ -40,7 +41,7 @@ class Learner {
   AgentConfig cfg_;
   models::QNetwork online_, target_;
   torch::Device device_;
-  std::unique_ptr<torch::optim::Optimizer> optimizer_;
+  std::unique_ptr<FlatAdam> optimizer_;
 };
 
 }  // namespace mdqn::core

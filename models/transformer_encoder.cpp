@@ -29,16 +29,20 @@ CausalSelfAttentionImpl::CausalSelfAttentionImpl(int64_t d_model, int64_t n_head
   out = register_module("out", torch::nn::Linear(d_model, d_model));
 }
 
-torch::Tensor CausalSelfAttentionImpl::forward(const torch::Tensor& x) {
+torch::Tensor CausalSelfAttentionImpl::forward(const torch::Tensor& x, bool last_only) {
   const int64_t B = x.size(0), T = x.size(1), d = x.size(2), hd = d / n_heads_;
   // (B, T, 3, H, hd) -> three (B, H, T, hd)
   const torch::Tensor qkv_t = qkv->forward(x).view({B, T, 3, n_heads_, hd}).permute({2, 0, 3, 1, 4});
-  const torch::Tensor q = qkv_t[0], k = qkv_t[1], v = qkv_t[2];
+  const torch::Tensor k = qkv_t[1], v = qkv_t[2];
+  const torch::Tensor q = last_only ? qkv_t[0].narrow(2, T - 1, 1) : qkv_t[0];
+  const int64_t Tq = q.size(2);
   torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) * (1.0 / std::sqrt(static_cast<double>(hd)));
-  const torch::Tensor future = torch::ones({T, T}, torch::TensorOptions().dtype(torch::kBool)).triu(1);
-  scores = scores.masked_fill(future, -std::numeric_limits<float>::infinity());
-  const torch::Tensor ctx = torch::matmul(torch::softmax(scores, -1), v);  // (B, H, T, hd)
-  return out->forward(ctx.transpose(1, 2).reshape({B, T, d}));
+  if (!last_only) {
+    const torch::Tensor future = torch::ones({T, T}, torch::TensorOptions().dtype(torch::kBool)).triu(1);
+    scores = scores.masked_fill(future, -std::numeric_limits<float>::infinity());
+  }
+  const torch::Tensor ctx = torch::matmul(torch::softmax(scores, -1), v);  // (B, H, Tq, hd)
+  return out->forward(ctx.transpose(1, 2).reshape({B, Tq, d}));
 }
 
 TransformerLayerImpl::TransformerLayerImpl(int64_t d_model, const TransformerConfig& cfg) : pre_ln_(cfg.pre_ln) {
@@ -54,12 +58,14 @@ TransformerLayerImpl::TransformerLayerImpl(int64_t d_model, const TransformerCon
   dropout_ = register_module("dropout", torch::nn::Dropout(cfg.dropout));
 }
 
-torch::Tensor TransformerLayerImpl::forward(const torch::Tensor& x) {
+torch::Tensor TransformerLayerImpl::forward(const torch::Tensor& x, bool last_only) {
+  // The residual stream keeps only the positions that are computed.
+  const torch::Tensor res = last_only ? x.narrow(1, x.size(1) - 1, 1) : x;
   if (pre_ln_) {
-    torch::Tensor h = x + dropout_->forward(torch::relu(attn_->forward(ln1_->forward(x))));
+    torch::Tensor h = res + dropout_->forward(torch::relu(attn_->forward(ln1_->forward(x), last_only)));
     return h + dropout_->forward(torch::relu(ffn_->forward(ln2_->forward(h))));
   }
-  torch::Tensor h = ln1_->forward(x + dropout_->forward(torch::relu(attn_->forward(x))));
+  torch::Tensor h = ln1_->forward(res + dropout_->forward(torch::relu(attn_->forward(x, last_only))));
   return ln2_->forward(h + dropout_->forward(torch::relu(ffn_->forward(h))));
 }
 
@@ -81,8 +87,8 @@ torch::Tensor TransformerEncoderImpl::encode(const torch::Tensor& emb) {
   TORCH_CHECK(T <= pos_emb_.size(0), "TransformerEncoder: sequence length T = ", T,
               " exceeds the positional table built for sequence_length = ", pos_emb_.size(0));
   torch::Tensor x = emb + pos_emb_.narrow(0, 0, T);
-  for (auto& layer : layers_) x = layer->forward(x);
-  return x.select(1, T - 1);
+  for (size_t i = 0; i + 1 < layers_.size(); ++i) x = layers_[i]->forward(x);
+  return layers_.back()->forward(x, /*last_only=*/true).select(1, 0);
 }
 
 }  // namespace mdqn::models

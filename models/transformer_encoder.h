@@ -10,10 +10,11 @@
 namespace mdqn::models {
 
 /// Causal multi-head self-attention on (B, T, d_model); position t attends to positions <= t.
+/// last_only: only the last position's output, (B, 1, d_model) (its query sees every key, so no mask).
 class CausalSelfAttentionImpl : public torch::nn::Module {
  public:
   CausalSelfAttentionImpl(int64_t d_model, int64_t n_heads);
-  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward(const torch::Tensor& x, bool last_only = false);
   torch::nn::Linear qkv{nullptr}, out{nullptr};
 
  private:
@@ -23,10 +24,12 @@ TORCH_MODULE(CausalSelfAttention);
 
 /// One DTQN layer. Post-LN: x = LN1(x + ReLU(attn(x))); x = LN2(x + ReLU(ffn(x))).
 /// Pre-LN ("identity map reordering"): x += ReLU(attn(LN1(x))); x += ReLU(ffn(LN2(x))).
+/// last_only: the last position only, (B, 1, d_model). The encoder's last layer uses it since the Q
+/// head reads one position: the FFN, output projection and norms then run on 1 of T tokens.
 class TransformerLayerImpl : public torch::nn::Module {
  public:
   TransformerLayerImpl(int64_t d_model, const TransformerConfig& cfg);
-  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward(const torch::Tensor& x, bool last_only = false);
 
  private:
   bool pre_ln_;
