@@ -144,7 +144,13 @@ void load_recursive(const fs::path& file, std::vector<std::string>& stack, std::
         issues.push_back({name, line_of(i), "include", "included file not found: " + target.string()});
         continue;
       }
+      // Problems of the included file itself (a device, too large, broken YAML) also name the
+      // line that included it, so the user finds the include as well as the file.
+      const size_t first_new = issues.size();
       load_recursive(target, stack, out, issues);
+      const std::string site = " (included from " + name + ":" + std::to_string(line_of(i)) + ")";
+      for (size_t k = first_new; k < issues.size(); ++k)
+        if (issues[k].file == target.string()) issues[k].message += site;
     }
     root.remove("include");
   }
