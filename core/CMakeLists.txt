@@ -4,6 +4,7 @@ add_library(mdqn_core
   config_error.cpp
   config_reader.cpp
   config_text.cpp
+  yaml_document.cpp
   config_yaml_models.cpp
   config_yaml_replay.cpp
   experiment_config.cpp

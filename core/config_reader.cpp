@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/config_text.h"
+#include "core/yaml_document.h"
 
 namespace mdqn::core {
 namespace fs = std::filesystem;
@@ -98,19 +99,13 @@ void load_recursive(const fs::path& file, std::vector<std::string>& stack, std::
     issues.push_back({name, bad_line, "", problem});
     return;
   }
-  YAML::Node root;
-  try {
-    // YAML::Load would silently drop every document after a `---`: one document only.
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1) {
-      issues.push_back({name, line_of(docs[1]), "", "more than one YAML document (---): a config is one document"});
-      return;
-    }
-    if (!docs.empty()) root = docs[0];
-  } catch (const YAML::Exception& e) {
-    issues.push_back({name, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "invalid YAML: " + e.msg});
+  // One document only (YAML::Load would silently drop every document after a `---`).
+  YamlDocumentResult doc = load_single_yaml_document(text);
+  if (!doc.problem.empty()) {
+    issues.push_back({name, doc.line, "", doc.problem});
     return;
   }
+  YAML::Node root = doc.root;
   if (!root.IsMap()) {
     issues.push_back({name, line_of(root), "",
                       root.IsNull() ? std::string("expected a mapping of config sections, got an empty document")

@@ -162,3 +162,21 @@ TEST_CASE("ConfigReader: huge integers and wrong shapes are rejected", "[core][c
   CHECK_THAT(msg, Catch::Contains(f + ":2: sec: expected a mapping, got '3'"));
   CHECK_THAT(msg, Catch::Contains(f + ":3: list: expected a list of numbers, got a mapping"));
 }
+
+// yaml-cpp 0.7's LoadAll loops forever on a document that starts with a stray ',' (found by
+// libFuzzer): each of these must come back with an error, not hang (ctest's timeout would catch it).
+TEST_CASE("ConfigReader: stray flow tokens and extra documents are errors, never a hang", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const std::pair<std::string, int> stray[] = {{",", 1}, {",#", 1}, {"  ,", 1}, {"# note\n, x\n", 2}, {"---\n,\n", 2}};
+  for (const auto& [text, line] : stray) {
+    const auto f = dir.write("stray.yaml", text);
+    CHECK(error_of([&] { load_config_layers(f); }) ==
+          f + ":" + std::to_string(line) + ": invalid YAML: unexpected token at the start of a document (a stray ',' ?)");
+  }
+  const auto two = dir.write("two.yaml", "a: 1\n---\nb: 2\n");
+  CHECK(error_of([&] { load_config_layers(two); }) == two + ":2: more than one YAML document (---): a config is one document");
+  const auto late = dir.write("late.yaml", "a: 1\n---\n,\n");
+  CHECK_THAT(error_of([&] { load_config_layers(late); }), Catch::Contains("more than one YAML document"));
+  const auto inc = dir.write("inc.yaml", "include: stray.yaml\n");
+  CHECK_THAT(error_of([&] { load_config_layers(inc); }), Catch::Contains("(included from " + inc + ":1)"));
+}
