@@ -12,6 +12,7 @@ add_executable(mdqn_config_fuzz config_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/core/config_error.cpp
   ${PROJECT_SOURCE_DIR}/core/config_reader.cpp
   ${PROJECT_SOURCE_DIR}/core/config_text.cpp
+  ${PROJECT_SOURCE_DIR}/core/yaml_document.cpp
   ${PROJECT_SOURCE_DIR}/core/config_yaml_models.cpp
   ${PROJECT_SOURCE_DIR}/core/config_yaml_replay.cpp
   ${PROJECT_SOURCE_DIR}/core/experiment_config.cpp)
