@@ -234,8 +234,8 @@ void ConfigReader::add_issue(const std::string& key, const std::string& message)
   if (const ConfigLayer* l = top(key, &n)) {
     issue_at(l->file, n, key, message);
   } else {
-    const std::string file = layers_.empty() ? std::string("<config>") : layers_.back().file;
-    issues_->push_back({file, layers_.empty() ? 0 : line_of(layers_.back().node), path_of(key), message});
+    const std::string file = layers_.empty() ? home_file_ : layers_.back().file;
+    issues_->push_back({file, layers_.empty() ? home_line_ : line_of(layers_.back().node), path_of(key), message});
   }
 }
 
@@ -379,7 +379,10 @@ ConfigReader ConfigReader::child(const std::string& key) {
     }
     sub.push_back({l.file, n});
   }
-  return ConfigReader(std::move(sub), path_of(key), issues_);
+  ConfigReader c(std::move(sub), path_of(key), issues_);
+  c.home_file_ = layers_.empty() ? home_file_ : layers_.back().file;
+  c.home_line_ = layers_.empty() ? home_line_ : line_of(layers_.back().node);
+  return c;
 }
 
 std::vector<std::string> ConfigReader::keys() const {

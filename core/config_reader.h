@@ -81,6 +81,10 @@ class ConfigReader {
   std::string path_;
   std::set<std::string> consumed_;
   std::shared_ptr<std::vector<ConfigIssue>> issues_;
+  // Where an issue about an absent key points: the nearest enclosing section that some file has
+  // (a cross-key rule on defaults, e.g. n_heads vs d_model with no transformer section).
+  std::string home_file_ = "<config>";
+  int home_line_ = 0;
 };
 
 /// Rule helpers for ConfigReader::read. Each returns "" when the value is acceptable.

@@ -47,6 +47,10 @@ TEST_CASE("Experiment config: unknown sections and cross-field rules", "[core][c
   CHECK_THAT(msg, Catch::Contains(f + ":1: agnet: unknown key"));
   const auto t = dir.write("t.yaml", "model: {d_model: 100, transformer: {n_heads: 8}}\n");
   CHECK_THAT(error_of(t), Catch::Contains("model.transformer.n_heads: expected a divisor of model.d_model (100), got 8"));
+  // The same rule on the default n_heads, with no transformer section: still file:line (the model
+  // section's), found by the libFuzzer harness, which wants every error to name the file.
+  const auto d = dir.write("d.yaml", "run: {}\nmodel:\n  d_model: 100\n");
+  CHECK_THAT(error_of(d), Catch::Contains(d + ":3: model.transformer.n_heads: expected a divisor"));
 }
 
 TEST_CASE("Experiment config: env ids and options are checked by the env", "[core][config]") {
