@@ -178,6 +178,7 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
   while (st.step < cfg.run.total_steps) {
     // ACTOR: uniform actions before learning_starts, then epsilon-greedy on the sequence window.
     const double eps = epsilon.at(st.step);
+    if (options.on_act) options.on_act(st.step, window.data());
     int64_t action;
     if (baseline_random) action = random_action(st.rng);
     else if (baseline_constant >= 0) action = baseline_constant;
@@ -185,6 +186,9 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
     else action = greedy_action(online, window.data(), device);
     const envs::StepResult r = env->step(action);
     buffer.add(action, r.reward, r.observation, r.terminated, r.truncated);
+    // The actor's next decision sees s_{t+1}: the window must advance with the episode (an episode
+    // end resets it in start_episode below).
+    if (!r.terminated && !r.truncated) window.push(r.observation);
     ep_return += r.reward;
     ++ep_len;
     ++st.step;

@@ -17,6 +17,9 @@ struct TrainOptions {
   std::function<void(const EpisodeRow&)> on_episode;
   /// Called before every update with the networks and the update count (fault-injection tests).
   std::function<void(models::QNetwork& online, models::QNetwork& target, int64_t update)> before_update;
+  /// Called before every action with the step and the actor's sequence window (T * obs floats,
+  /// oldest first), whatever picks the action (tests of the acting path).
+  std::function<void(int64_t step, const std::vector<float>& window)> on_act;
 };
 
 /// Runs the experiment into `run_dir` (created; config.yaml, metrics.csv, train.log, checkpoint/,

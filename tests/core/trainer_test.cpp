@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -56,6 +57,40 @@ std::string without_wall(const std::string& json) { return json.substr(0, json.f
 
 struct Killed {};
 }  // namespace
+
+// The actor decides on the last T observations: at an episode start the first one repeated, then
+// the window slides by one observation per step. (It once stayed at the episode's first
+// observation for the whole episode, so every agent acted blind while greedy evaluation, which has
+// its own loop, looked fine.)
+TEST_CASE("Trainer: the actor's window slides with the episode", "[core][trainer]") {
+  mdqn::testing::TempDir dir;
+  ExperimentConfig c = tiny("dqn", 150);
+  std::vector<std::vector<float>> windows;
+  std::vector<int64_t> starts{0};
+  auto opts = quiet();
+  opts.on_act = [&](int64_t step, const std::vector<float>& w) {
+    REQUIRE(step == static_cast<int64_t>(windows.size()));
+    windows.push_back(w);
+  };
+  opts.on_episode = [&](const mdqn::core::EpisodeRow& row) { starts.push_back(row.step); };
+  mdqn::core::train(c, (dir.path() / "w").string(), opts);
+  REQUIRE(windows.size() == 150);
+  const size_t T = static_cast<size_t>(c.agent.sequence_length), n = windows[0].size() / T;
+  int64_t moved = 0, inside = 0;
+  for (size_t k = 0; k < windows.size(); ++k) {
+    const auto& w = windows[k];
+    if (std::find(starts.begin(), starts.end(), static_cast<int64_t>(k)) != starts.end()) {
+      for (size_t t = 1; t < T; ++t) CHECK(std::equal(w.begin(), w.begin() + n, w.begin() + t * n));
+      continue;
+    }
+    const auto& prev = windows[k - 1];
+    CHECK(std::equal(w.begin(), w.end() - n, prev.begin() + n));  // older slots shifted by one
+    ++inside;
+    if (!std::equal(w.end() - n, w.end(), prev.end() - n)) ++moved;
+  }
+  CHECK(inside > 50);
+  CHECK(moved > inside / 2);  // the newest slot holds a new observation
+}
 
 TEST_CASE("Trainer: each encoder trains end to end and writes a complete run directory", "[core][trainer][slow]") {
   for (const std::string enc : {"dqn", "lstm", "transformer", "mamba"}) {
