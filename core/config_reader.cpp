@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "core/config_text.h"
 #include "core/yaml_document.h"
@@ -234,8 +235,8 @@ void ConfigReader::add_issue(const std::string& key, const std::string& message)
   if (const ConfigLayer* l = top(key, &n)) {
     issue_at(l->file, n, key, message);
   } else {
-    const std::string file = layers_.empty() ? home_file_ : layers_.back().file;
-    issues_->push_back({file, layers_.empty() ? home_line_ : line_of(layers_.back().node), path_of(key), message});
+    const auto [file, line] = absent_key_site();
+    issues_->push_back({file, line, path_of(key), message});
   }
 }
 
@@ -380,9 +381,13 @@ ConfigReader ConfigReader::child(const std::string& key) {
     sub.push_back({l.file, n});
   }
   ConfigReader c(std::move(sub), path_of(key), issues_);
-  c.home_file_ = layers_.empty() ? home_file_ : layers_.back().file;
-  c.home_line_ = layers_.empty() ? home_line_ : line_of(layers_.back().node);
+  std::tie(c.home_file_, c.home_line_) = absent_key_site();
   return c;
+}
+
+std::pair<std::string, int> ConfigReader::absent_key_site() const {
+  if (layers_.empty()) return {home_file_, home_line_};
+  return {layers_.back().file, line_of(layers_.back().node)};
 }
 
 std::vector<std::string> ConfigReader::keys() const {

@@ -7,6 +7,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -74,6 +75,9 @@ class ConfigReader {
   const ConfigLayer* top(const std::string& key, YAML::Node* node) const;
   std::string path_of(const std::string& key) const;
   void issue_at(const std::string& file, const YAML::Node& node, const std::string& key, const std::string& msg);
+  /// File and line an issue about a key absent from every layer points at: this section's last
+  /// layer, or the nearest enclosing section's when no file has this section.
+  std::pair<std::string, int> absent_key_site() const;
   template <class T, class Rule>
   void read_scalar(const std::string& key, T& out, const char* expected, const Rule& rule);
 

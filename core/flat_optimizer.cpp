@@ -15,9 +15,7 @@ std::unique_ptr<torch::optim::OptimizerOptions> base_options(const FlatAdamOptio
   d->betas({o.beta1, o.beta2}).eps(o.eps).weight_decay(o.weight_decay).amsgrad(o.amsgrad);
   return d;
 }
-}  // namespace
 
-namespace {
 // Frozen parameters stay out of the buffer: torch's optimizers never touch a tensor without a gradient.
 std::vector<torch::Tensor> trainable(std::vector<torch::Tensor> params) {
   std::vector<torch::Tensor> out;

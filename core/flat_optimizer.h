@@ -2,8 +2,9 @@
 // Adam / AdamW over ONE flat buffer: the network's parameters and their gradients become views of
 // two contiguous tensors, so zeroing the gradients, the global gradient norm, clipping and the
 // optimizer step are a handful of tensor ops per update instead of a dozen per parameter tensor.
-// At RL sizes (1e5 parameters, one update per env step) the per-op dispatch cost of the usual
-// per-parameter loops was a large share of the update (docs/performance.md, "Optimizer").
+// At RL sizes (1e5 parameters, one update per env step) LibTorch's per-op dispatch is a large share
+// of the update (about 18% of a Mamba update in the profile of docs/performance.md), and the usual
+// per-parameter loops pay it a dozen times per tensor.
 //
 // The step applies exactly torch::optim::Adam / AdamW's element-wise formulas in the same order
 // (decoupled decay, bias corrections, amsgrad), so parameters follow the same trajectory; only the
