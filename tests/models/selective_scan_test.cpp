@@ -2,6 +2,7 @@
 // the spec §7 grid, a float64 finite-difference check, edge cases, determinism and bad inputs.
 #include "tests/models/catch_torch.h"
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -140,6 +141,28 @@ TEST_CASE("selective_scan: the baseline and the AVX2 kernel both match the refer
         check_against_reference(c);
       }
   }
+  mdqn::ops::cpu::force_isa(initial);
+}
+
+TEST_CASE("selective_scan: the register-resident row kernels and the generic loops both match the reference",
+          "[models][selective_scan]") {
+  // float32 with N = 8..64 in steps of 8 takes the row kernels (selective_scan_cpu_rows.h) unless
+  // MDQN_SCAN_ROWS=0; both paths, under both ISAs, over every NV they instantiate and the L edges.
+  using mdqn::ops::cpu::Isa;
+  const Isa initial = mdqn::ops::cpu::active_isa();
+  for (const char* rows : {"1", "0"})
+    for (Isa isa : {Isa::kDefault, Isa::kAvx2}) {
+      if (!mdqn::ops::cpu::force_isa(isa)) continue;  // reported by the test above
+      setenv("MDQN_SCAN_ROWS", rows, 1);
+      INFO("kernel " << mdqn::ops::cpu::isa_name(isa) << ", MDQN_SCAN_ROWS=" << rows);
+      for (int64_t N : {8, 16, 24, 32, 40, 48, 56, 64})
+        for (int64_t L : {1, 2, 8, 33}) {
+          Case c;
+          c.L = L, c.N = N, c.G = N == 32 ? 2 : 1, c.Dm = 6;
+          check_against_reference(c);
+        }
+    }
+  unsetenv("MDQN_SCAN_ROWS");
   mdqn::ops::cpu::force_isa(initial);
 }
 

@@ -10,90 +10,31 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
+#include "models/ops/selective_scan/selective_scan_cpu_math.h"
+#include "models/ops/selective_scan/selective_scan_cpu_rows.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
 
 namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
 namespace {
 
-// Cephes-style expf: range reduction to [-ln2/2, ln2/2] and a degree-6 polynomial, written without
-// library calls or branches so the N-lane loops vectorise (std::exp would not). About 2 ulp.
-inline float exp_lane(float x) {
-  const float xc = std::min(std::max(x, -87.0f), 88.0f);
-  const float t = xc * 1.44269504088896341f + 0.5f;
-#if defined(__SSE4_1__)
-  const float fi = std::floor(t);  // one roundps; GCC does not vectorise the trick below with AVX2
-#else
-  float fi = static_cast<float>(static_cast<int32_t>(t));
-  fi -= static_cast<float>(fi > t);  // truncation -> floor, as arithmetic so GCC if-converts it
-#endif
-  float r = xc - fi * 0.693359375f;
-  r = r + fi * 2.12194440e-4f;
-  float poly = 1.9875691500e-4f;
-  poly = poly * r + 1.3981999507e-3f;
-  poly = poly * r + 8.3334519073e-3f;
-  poly = poly * r + 4.1665795894e-2f;
-  poly = poly * r + 1.6666665459e-1f;
-  poly = poly * r + 5.0000001201e-1f;
-  poly = poly * (r * r) + r + 1.0f;
-  const int32_t bits = (static_cast<int32_t>(fi) + 127) << 23;
-  float scale;
-  std::memcpy(&scale, &bits, sizeof(scale));
-  return poly * scale * static_cast<float>(x >= -87.0f);  // exact 0 below the float range
-}
-// Cephes-style logf for positive normal x: mantissa in [sqrt(1/2), sqrt(2)) and a degree-8
-// polynomial; selects instead of branches so it vectorises like exp_lane.
-inline float log_lane(float x) {
-  int32_t bits;
-  std::memcpy(&bits, &x, sizeof(bits));
-  const int32_t mbits = (bits & 0x007fffff) | 0x3f000000;
-  float m;
-  std::memcpy(&m, &mbits, sizeof(m));  // [0.5, 1)
-  const float small = static_cast<float>(m < 0.707106781186547524f);
-  const float e = static_cast<float>(((bits >> 23) & 0xff) - 126) - small;
-  m = m + m * small - 1.0f;
-  const float z = m * m;
-  float y = 7.0376836292e-2f;
-  y = y * m - 1.1514610310e-1f;
-  y = y * m + 1.1676998740e-1f;
-  y = y * m - 1.2420140846e-1f;
-  y = y * m + 1.4249322787e-1f;
-  y = y * m - 1.6668057665e-1f;
-  y = y * m + 2.0000714765e-1f;
-  y = y * m - 2.4999993993e-1f;
-  y = y * m + 3.3333331174e-1f;
-  y = y * m * z - 2.12194440e-4f * e - 0.5f * z;
-  return m + y + 0.693359375f * e;
-}
-// log1p(x) for x in [0, 1] as log(u) * x / (u - 1), u = 1 + x: exact where u rounds to 1.
-inline float log1p_lane(float x) {
-  const float u = 1.0f + x, d = u - 1.0f;
-  return d == 0.0f ? x : log_lane(u) * (x / d);
-}
-// PyTorch's softplus (beta 1, threshold 20) in the overflow-free form max(x, 0) + log1p(exp(-|x|)).
-inline float softplus_lane(float x) {
-  const float v = std::max(x, 0.0f) + log1p_lane(exp_lane(-std::abs(x)));
-  return x > 20.0f ? x : v;
-}
-inline float sigmoid_lane(float x) { return 1.0f / (1.0f + exp_lane(-x)); }
-
-// Double is the gradcheck path: accuracy over speed.
-inline double exp_lane(double x) { return std::exp(x); }
-inline double softplus_lane(double x) { return x <= 20.0 ? std::log1p(std::exp(x)) : x; }
-inline double sigmoid_lane(double x) { return 1.0 / (1.0 + std::exp(-x)); }
-
-// Eight independent partial sums: vectorises without -ffast-math, and the fixed order keeps the
-// result bit-reproducible run to run.
+// The register-resident row kernels (selective_scan_cpu_rows.h) take float32 rows with N = 8..64
+// in steps of 8; every other case runs the generic N-lane loops below. MDQN_SCAN_ROWS=0 forces the
+// generic loops (tests and benchmarks compare the two).
 template <typename T>
-inline T lane_sum(const T* x, int64_t n) {
-  T acc[8] = {T(0), T(0), T(0), T(0), T(0), T(0), T(0), T(0)};
-  int64_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    for (int j = 0; j < 8; ++j) acc[j] += x[i + j];
-  for (int j = 0; i < n; ++i, ++j) acc[j] += x[i];
-  return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+bool use_row_kernels(int64_t N) {
+#if defined(MDQN_SCAN_HAVE_ROWS)
+  const char* env = std::getenv("MDQN_SCAN_ROWS");
+  const bool enabled = !(env && env[0] == '0' && env[1] == '\0');
+  return enabled && std::is_same_v<T, float> && N % 8 == 0 && N >= 8 && N <= 64;
+#else
+  (void)N;
+  return false;
+#endif
 }
 
 // Copies B or C of one (batch, group) into a contiguous (L, N) tile: the lanes of one time step
@@ -214,13 +155,15 @@ template <typename T>
 void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>& scratch) {
   const int64_t L = p.seqlen, N = p.dstate;
   const int64_t blk = row_block(L, p.dim_per_group);
-  scratch.assign(static_cast<size_t>(2 * L * N + 3 * N + kRowBuffers * blk * L), T(0));
+  scratch.assign(static_cast<size_t>(2 * L * N + 3 * N + L + kRowBuffers * blk * L), T(0));
   T* Bt = scratch.data();
   T* Ct = Bt + L * N;
   T* Ad = Ct + L * N;
   T* h = Ad + N;
   T* hc = h + N;
-  const RowBuffers<T> rbs = carve_rows(hc + N, blk * L);
+  T* ys = hc + N;
+  const RowBuffers<T> rbs = carve_rows(ys + L, blk * L);
+  [[maybe_unused]] const bool rows_path = use_row_kernels<T>(N);
   pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
             p.B_l_stride, L, N, Bt);
   pack_tile(static_cast<const T*>(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride, p.C_n_stride,
@@ -233,6 +176,19 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
     const RowInputs<T> r = row_inputs<T>(p, b, d);
     T* out = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
     load_A_row(p, d, Ad);
+#if defined(MDQN_SCAN_HAVE_ROWS)
+    if constexpr (std::is_same_v<T, float>) {
+      if (rows_path) {
+        rows::with_nv(N, [&](auto nv) { rows::fwd_row<decltype(nv)::value>(Ad, Bt, Ct, rb.dt, rb.u, L, ys); });
+        for (int64_t t = 0; t < L; ++t) {
+          T y = ys[t] + r.D * rb.u[t];
+          if (r.z) y *= rb.gate[t];
+          out[t * p.out_l_stride] = y;
+        }
+        continue;
+      }
+    }
+#endif
     std::fill(h, h + N, T(0));
     for (int64_t t = 0; t < L; ++t) {
       scan_lanes(Ad, Bt + t * N, Ct + t * N, rb.dt[t], rb.dt[t] * rb.u[t], h, hc, N);
@@ -276,7 +232,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
   const int64_t L = p.seqlen, N = p.dstate, Dm = p.dim;
   // Tiles: B, C, dB, dC, decays a[t], states h[t] (each L x N), dy per step, then per-lane rows.
   const int64_t blk = row_block(L, p.dim_per_group);
-  scratch.assign(static_cast<size_t>(6 * L * N + L + 6 * N + kRowBuffers * blk * L), T(0));
+  scratch.assign(static_cast<size_t>(6 * L * N + 4 * L + 6 * N + kRowBuffers * blk * L), T(0));
   T* Bt = scratch.data();
   T* Ct = Bt + L * N;
   T* dBt = Ct + L * N;
@@ -290,7 +246,11 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
   T* t1 = zeros + N;
   T* t2 = t1 + N;
   T* dAacc = t2 + N;
-  const RowBuffers<T> rbs = carve_rows(dAacc + N, blk * L);
+  T* ys = dAacc + N;  // per-step sums of the row kernels: y before D and the gate, s1, s2
+  T* s1s = ys + L;
+  T* s2s = s1s + L;
+  const RowBuffers<T> rbs = carve_rows(s2s + L, blk * L);
+  [[maybe_unused]] const bool rows_path = use_row_kernels<T>(N);
   pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
             p.B_l_stride, L, N, Bt);
   pack_tile(static_cast<const T*>(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride, p.C_n_stride,
@@ -308,6 +268,41 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
     T* ddelta = static_cast<T*>(p.ddelta_ptr) + row;
     T* dz = p.dz_ptr ? static_cast<T*>(p.dz_ptr) + row : nullptr;
     load_A_row(p, d, Ad);
+#if defined(MDQN_SCAN_HAVE_ROWS)
+    if constexpr (std::is_same_v<T, float>) {
+      if (rows_path) {
+        rows::with_nv(N, [&](auto nv) { rows::bwd_recompute_row<decltype(nv)::value>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys); });
+        for (int64_t t = 0; t < L; ++t) {
+          const T gt = dout[t * p.dout_l_stride];
+          if (r.z) {
+            const T y = ys[t] + r.D * rb.u[t];
+            const T zt = rb.z[t], sz = rb.sz[t];
+            dz[t] = gt * y * sz * (T(1) + zt * (T(1) - sz));
+            dys[t] = gt * rb.gate[t];
+          } else {
+            dys[t] = gt;
+          }
+        }
+        rows::with_nv(N, [&](auto nv) {
+          rows::bwd_reverse_row<decltype(nv)::value>(Ad, Bt, Ct, a, hs, rb.dt, rb.u, dys, L, dBt, dCt, s1s, s2s,
+                                                     part.dA.data() + (b * Dm + d) * N);
+        });
+        T dD = T(0), dbias = T(0);
+        for (int64_t t = L - 1; t >= 0; --t) {
+          const T ut = rb.u[t], dt = rb.dt[t], dy = dys[t];
+          T ddt = s1s[t] * ut + s2s[t];
+          du[t] = r.D * dy + dt * s1s[t];
+          dD += dy * ut;
+          if (p.delta_softplus) ddt *= rb.sraw[t];
+          ddelta[t] = ddt;
+          dbias += ddt;
+        }
+        part.dD[b * Dm + d] = dD;
+        part.dbias[b * Dm + d] = dbias;
+        continue;
+      }
+    }
+#endif
     // Pass 1, forward recompute: decays, states, and dy (through the gate, from the pre-gate y).
     for (int64_t t = 0; t < L; ++t) {
       const T dt = rb.dt[t];
