@@ -35,27 +35,53 @@ std::string set_allocator() {
 #endif
 }
 
-// Wall-clock and process CPU time of the same samples. On a shared machine other processes stretch
-// the wall clock of both sides unevenly; CPU time shows what each side itself costs.
-std::pair<BenchRow, BenchRow> time_wall_cpu(const std::string& name, int repeats, int warmup,
-                                            const std::function<void()>& fn) {
-  for (int i = 0; i < warmup; ++i) fn();
+// Wall-clock and process CPU time of one call of fn.
+struct Sample {
+  double wall_ms, cpu_ms;
+};
+Sample time_once(const std::function<void()>& fn) {
+  timespec c0, c1;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+  const auto w0 = std::chrono::steady_clock::now();
+  fn();
+  const auto w1 = std::chrono::steady_clock::now();
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  return {std::chrono::duration<double, std::milli>(w1 - w0).count(),
+          (c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6};
+}
+
+struct Samples {
   std::vector<double> wall, cpu;
-  for (int i = 0; i < repeats; ++i) {
-    timespec c0, c1;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
-    const auto w0 = std::chrono::steady_clock::now();
-    fn();
-    const auto w1 = std::chrono::steady_clock::now();
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
-    wall.push_back(std::chrono::duration<double, std::milli>(w1 - w0).count());
-    cpu.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6);
+  void add(const Sample& s) {
+    wall.push_back(s.wall_ms);
+    cpu.push_back(s.cpu_ms);
   }
-  auto row = [&](const std::string& n, std::vector<double>& v, const char* unit) {
-    return BenchRow{n, median(v), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()),
-                    unit, repeats};
-  };
-  return {row(name, wall, "ms"), row(name + " [cpu]", cpu, "ms cpu")};
+  // The wall-clock row and the CPU-time row of these samples.
+  std::pair<BenchRow, BenchRow> rows(const std::string& name) {
+    auto row = [&](const std::string& n, std::vector<double>& v, const char* unit) {
+      return BenchRow{n, median(v), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()),
+                      unit, static_cast<int>(v.size())};
+    };
+    return {row(name, wall, "ms"), row(name + " [cpu]", cpu, "ms cpu")};
+  }
+};
+
+// The two sides of a ratio, sampled in turns (a_per_b samples of a, then one of b, repeats_b
+// times), so that a slow spell of a shared machine (this VM's speed drifts by up to 1.7x over
+// minutes) stretches both sides alike instead of whichever happened to run then.
+std::pair<std::pair<BenchRow, BenchRow>, std::pair<BenchRow, BenchRow>> time_interleaved(
+    const std::string& name_a, const std::function<void()>& a, int a_per_b, const std::string& name_b,
+    const std::function<void()>& b, int repeats_b, int warmup) {
+  for (int i = 0; i < warmup; ++i) {
+    a();
+    b();
+  }
+  Samples sa, sb;
+  for (int i = 0; i < repeats_b; ++i) {
+    for (int j = 0; j < a_per_b; ++j) sa.add(time_once(a));
+    sb.add(time_once(b));
+  }
+  return {sa.rows(name_a), sb.rows(name_b)};
 }
 
 // Adds the wall and CPU rows of `a` and `b` and the ratio b / a for both clocks; `met` judges it.
@@ -104,25 +130,27 @@ void scan_rows(BenchReport& r, int64_t bsz, int64_t dim, int64_t L, int64_t N, i
   const std::string shape = "(" + std::to_string(bsz) + "," + std::to_string(dim) + "," + std::to_string(L) + "," +
                             std::to_string(N) + ")";
   ScanInputs in = make_scan_inputs(bsz, dim, L, N);
-  const auto fused =
-      time_wall_cpu("fused fwd+bwd " + shape, repeats, 2, [&] { fwd_bwd(in, ops::selective_scan); });
-  const auto ref = time_wall_cpu("reference fwd+bwd " + shape, ref_repeats, ref_warmup,
-                                 [&] { fwd_bwd(in, ops::selective_scan_ref); });
+  const int per_ref = std::max(1, repeats / std::max(1, ref_repeats));
+  const auto [fused, ref] = time_interleaved(
+      "fused fwd+bwd " + shape, [&] { fwd_bwd(in, ops::selective_scan); }, per_ref, "reference fwd+bwd " + shape,
+      [&] { fwd_bwd(in, ops::selective_scan_ref); }, ref_repeats, ref_warmup);
   const bool rl_shape = L <= 16;
   add_pair(r, fused, ref, "fused speed-up over reference " + shape, rl_shape ? ">= 20x" : "",
            [rl_shape](double x) { return !rl_shape || x >= 20.0; });
 }
 
-std::pair<BenchRow, BenchRow> encoder_rows(const std::string& kind, int repeats) {
-  models::QNetworkConfig cfg;  // paper highway preset: MLP 25 -> 256 -> 128, d_model 128, d_state 32
+// The paper's highway encoder (MLP 25 -> 256 -> 128, d_model 128, d_state 32) of one kind, with
+// a fwd+bwd step on a fixed (64, 8, 25) batch.
+std::function<void()> encoder_step(const std::string& kind) {
+  models::QNetworkConfig cfg;
   cfg.encoder = kind;
   torch::manual_seed(0);
   auto enc = models::make_encoder(cfg, {25}, 8);
   const torch::Tensor x = torch::randn({64, 8, 25});
-  return time_wall_cpu(kind + " encoder fwd+bwd (B 64, T 8, obs 25, d_model 128)", repeats, 3, [&] {
+  return [enc, x] {
     enc->forward(x).sum().backward();
     for (auto& p : enc->parameters()) p.mutable_grad() = torch::Tensor();
-  });
+  };
 }
 
 }  // namespace
@@ -136,6 +164,7 @@ std::vector<BenchReport> bench_scan(const BenchOptions& o) {
   r.notes.push_back(std::string("fused kernel: ") + ops::cpu::isa_name(ops::cpu::active_isa()) +
                     " (MDQN_SCAN_ISA=default|avx2 caps it)");
   r.notes.push_back("[wall] = steady clock, [cpu] = this process's CPU time over the same samples");
+  r.notes.push_back("the two sides of each ratio are sampled in turns, so a slow spell of the machine hits both");
   const int reps = o.quick ? 3 : o.repeats;
   scan_rows(r, 64, 256, 8, 32, reps, o.quick ? 3 : std::max(3, o.repeats / 2), 1);
   // The reference materialises several (16, 1024, 1024, 16) float tensors (about 1 GiB each) and
@@ -144,8 +173,9 @@ std::vector<BenchReport> bench_scan(const BenchOptions& o) {
     scan_rows(r, 16, 256, 256, 16, 2, 1, 0);
   else
     scan_rows(r, 16, 1024, 1024, 16, 3, 1, 0);
-  const auto mamba = encoder_rows("mamba", reps);
-  const auto lstm = encoder_rows("lstm", reps);
+  const std::string enc = " encoder fwd+bwd (B 64, T 8, obs 25, d_model 128)";
+  const auto [lstm, mamba] =
+      time_interleaved("lstm" + enc, encoder_step("lstm"), 1, "mamba" + enc, encoder_step("mamba"), reps, 3);
   add_pair(r, lstm, mamba, "mamba / lstm encoder time", "<= 1.5x", [](double x) { return x <= 1.5; });
   return {r};
 }
