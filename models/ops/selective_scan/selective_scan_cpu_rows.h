@@ -27,6 +27,7 @@ namespace rows {
 
 typedef float v8f __attribute__((vector_size(32)));
 typedef int32_t v8i __attribute__((vector_size(32)));
+typedef uint32_t v8u __attribute__((vector_size(32)));
 
 inline v8f load8(const float* p) {
   v8f v;
@@ -69,8 +70,8 @@ inline v8f exp2_v8(v8f x) {
   p = p * r + splat(2.40221202e-1f);
   p = p * r + splat(6.93146944e-1f);
   p = p * r + splat(1.00000012f);
-  const v8i n = (v8i)t - (v8i)magic;
-  v8i bits = (v8i)p + (n << 23);
+  const v8u n = (v8u)t - (v8u)magic;  // unsigned: the shift of a negative integer stays defined
+  v8i bits = (v8i)((v8u)p + (n << 23));
   bits &= (x >= splat(-125.0f));  // lane masks are all ones or zero
   return (v8f)bits;
 }
