@@ -187,35 +187,20 @@ void bwd_reverse_row(const float* Ad, const float* Bt, const float* Ct, const fl
 }
 
 // Calls f(std::integral_constant<int, N / 8>) for N = 8, 16, ..., 64; false for any other N.
+template <int NV, class F>
+void call_with_nv(int64_t nv, F& f) {
+  if constexpr (NV <= 8) {
+    if (nv == NV) {
+      f(std::integral_constant<int, NV>{});
+    } else {
+      call_with_nv<NV + 1>(nv, f);
+    }
+  }
+}
 template <class F>
 bool with_nv(int64_t N, F&& f) {
   if (N % 8 != 0 || N < 8 || N > 64) return false;
-  switch (N / 8) {
-    case 1:
-      f(std::integral_constant<int, 1>{});
-      break;
-    case 2:
-      f(std::integral_constant<int, 2>{});
-      break;
-    case 3:
-      f(std::integral_constant<int, 3>{});
-      break;
-    case 4:
-      f(std::integral_constant<int, 4>{});
-      break;
-    case 5:
-      f(std::integral_constant<int, 5>{});
-      break;
-    case 6:
-      f(std::integral_constant<int, 6>{});
-      break;
-    case 7:
-      f(std::integral_constant<int, 7>{});
-      break;
-    default:
-      f(std::integral_constant<int, 8>{});
-      break;
-  }
+  call_with_nv<1>(N / 8, f);
   return true;
 }
 
