@@ -179,7 +179,9 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
 #if defined(MDQN_SCAN_HAVE_ROWS)
     if constexpr (std::is_same_v<T, float>) {
       if (rows_path) {
-        rows::with_nv(N, [&](auto nv) { rows::fwd_row<decltype(nv)::value>(Ad, Bt, Ct, rb.dt, rb.u, L, ys); });
+        rows::with_nv(N, [&](auto nv) {
+          rows::scan_row<decltype(nv)::value, false>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr, ys);
+        });
         for (int64_t t = 0; t < L; ++t) {
           T y = ys[t] + r.D * rb.u[t];
           if (r.z) y *= rb.gate[t];
@@ -271,7 +273,9 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
 #if defined(MDQN_SCAN_HAVE_ROWS)
     if constexpr (std::is_same_v<T, float>) {
       if (rows_path) {
-        rows::with_nv(N, [&](auto nv) { rows::bwd_recompute_row<decltype(nv)::value>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys); });
+        rows::with_nv(N, [&](auto nv) {
+          rows::scan_row<decltype(nv)::value, true>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
+        });
         for (int64_t t = 0; t < L; ++t) {
           const T gt = dout[t * p.dout_l_stride];
           if (r.z) {

@@ -79,33 +79,11 @@ inline v8f exp2_v8(v8f x) {
 constexpr float kLog2e = 1.44269504088896341f;
 
 // Forward of one row: h_t = exp(dt_t A) h_{t-1} + dt_t u_t B_t and ys[t] = sum_n h_t C_t (before D
-// and the gate). Bt, Ct are (L, N) tiles; Ad is A's row.
-template <int NV>
-void fwd_row(const float* Ad, const float* Bt, const float* Ct, const float* dt, const float* u, int64_t L, float* ys) {
-  constexpr int N = 8 * NV;
-  v8f A2[NV], h[NV];
-  for (int k = 0; k < NV; ++k) {
-    A2[k] = load8(Ad + 8 * k) * splat(kLog2e);
-    h[k] = splat(0.0f);
-  }
-  for (int64_t t = 0; t < L; ++t) {
-    const v8f dtv = splat(dt[t]), dtu = splat(dt[t] * u[t]);
-    const float* Bn = Bt + t * N;
-    const float* Cn = Ct + t * N;
-    v8f acc = splat(0.0f);
-    for (int k = 0; k < NV; ++k) {
-      h[k] = exp2_v8(dtv * A2[k]) * h[k] + dtu * load8(Bn + 8 * k);
-      acc = h[k] * load8(Cn + 8 * k) + acc;
-    }
-    ys[t] = hsum(acc);
-  }
-}
-
-// Backward pass 1 of one row: the forward again, keeping the decays a_t and states h_t ((L, N)
-// tiles) for the reverse pass, and ys as in fwd_row (needed for dz).
-template <int NV>
-void bwd_recompute_row(const float* Ad, const float* Bt, const float* Ct, const float* dt, const float* u, int64_t L,
-                       float* a, float* hs, float* ys) {
+// and the gate). Bt, Ct are (L, N) tiles; Ad is A's row. With kSave (backward pass 1) it also keeps
+// the decays a_t and states h_t in (L, N) tiles for the reverse pass; ys is then needed for dz.
+template <int NV, bool kSave>
+void scan_row(const float* Ad, const float* Bt, const float* Ct, const float* dt, const float* u, int64_t L,
+              float* a, float* hs, float* ys) {
   constexpr int N = 8 * NV;
   v8f A2[NV], h[NV];
   for (int k = 0; k < NV; ++k) {
@@ -120,8 +98,10 @@ void bwd_recompute_row(const float* Ad, const float* Bt, const float* Ct, const 
     for (int k = 0; k < NV; ++k) {
       const v8f at = exp2_v8(dtv * A2[k]);
       h[k] = at * h[k] + dtu * load8(Bn + 8 * k);
-      store8(a + t * N + 8 * k, at);
-      store8(hs + t * N + 8 * k, h[k]);
+      if constexpr (kSave) {
+        store8(a + t * N + 8 * k, at);
+        store8(hs + t * N + 8 * k, h[k]);
+      }
       acc = h[k] * load8(Cn + 8 * k) + acc;
     }
     ys[t] = hsum(acc);
