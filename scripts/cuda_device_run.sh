@@ -97,12 +97,19 @@ if has pong && [[ -x "$build/mdqn" ]]; then
   # The authors' preset, cut to what the lease allows: MDQN_PONG_STEPS steps inside MDQN_PONG_SECONDS.
   # No evaluation (it would eat the budget); checkpoints every 10k steps also flush metrics.csv, so a
   # run stopped by the time box still leaves its curve.
-  box "${MDQN_PONG_SECONDS:-420}" "$build/mdqn" train experiments/configs/pong.yaml --set run.device=cuda \
+  # The run lives under the build folder, which a warm machine keeps between calls: with
+  # MDQN_PONG_RESUME=1 a later call continues from the last checkpoint (networks, optimizer, replay)
+  # instead of starting over. Without MDQN_PONG_SECONDS the stage gets what is left of a 570 s call.
+  pong_runs="$build/pong-runs"
+  pong_seconds="${MDQN_PONG_SECONDS:-$((570 - SECONDS))}"
+  fresh_flag=--fresh; [[ "${MDQN_PONG_RESUME:-0}" == 1 ]] && fresh_flag=
+  echo "pong: ${pong_seconds}s, resume=${MDQN_PONG_RESUME:-0}"
+  box "$pong_seconds" "$build/mdqn" train experiments/configs/pong.yaml --set run.device=cuda \
     --set run.total_steps="${MDQN_PONG_STEPS:-60000}" --set run.eval_every=0 --set run.eval_episodes=1 --set run.checkpoint_every=10000 \
-    --set run.name=pong_gpu --out /tmp/mdqn-runs --fresh ${MDQN_PONG_SETS:-} >"$out/pong_train.log" 2>&1
+    --set run.name=pong_gpu --out "$pong_runs" $fresh_flag ${MDQN_PONG_SETS:-} >>"$out/pong_train.log" 2>&1
   echo "pong train rc=$?"
   tail -c 1500 "$out/pong_train.log"
-  f=$(find /tmp/mdqn-runs/pong_gpu -name metrics.csv | head -1)
+  f=$(find "$pong_runs/pong_gpu" -name metrics.csv | head -1)
   [[ -n "$f" ]] && cp "$f" "$out/pong_metrics.csv" && wc -l "$out/pong_metrics.csv" && tail -3 "$out/pong_metrics.csv"
-  s=$(find /tmp/mdqn-runs/pong_gpu -name summary.json | head -1); [[ -n "$s" ]] && cat "$s"
+  s=$(find "$pong_runs/pong_gpu" -name summary.json | head -1); [[ -n "$s" ]] && cat "$s"
 fi
