@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "models/ops/causal_conv1d.h"
 #include "models/ops/selective_scan.h"
@@ -67,23 +68,30 @@ torch::Tensor MambaBlockImpl::forward(const torch::Tensor& x, bool last_only) {
   const torch::Tensor xz = in_proj->forward(x);  // (B, L, 2 Di)
   // Everything stays in (B, L, channels) memory so each projection is one plain GEMM; the scan
   // reads (B, Di, L) views of it, since it takes any strides.
-  const torch::Tensor xs = xz.narrow(2, 0, d_inner_);
-  const torch::Tensor z = xz.narrow(2, d_inner_, d_inner_).transpose(1, 2);
+  // split, not two narrows: split's backward is one cat of the parts' gradients, where each narrow
+  // would zero-fill a full-size gradient and autograd would then add the two.
+  const std::vector<torch::Tensor> xz_parts = xz.split(d_inner_, 2);
+  const torch::Tensor& xs = xz_parts[0];
+  const torch::Tensor z = xz_parts[1].transpose(1, 2);
   const torch::Tensor conv_w = conv1d->weight.view({d_inner_, d_conv_});
   const c10::optional<torch::Tensor> conv_b =
       conv1d->bias.defined() ? c10::optional<torch::Tensor>(conv1d->bias) : c10::nullopt;
   const torch::Tensor u = torch::silu(ops::causal_conv1d(xs, conv_w, conv_b));  // (B, L, Di)
   const torch::Tensor x_dbl = x_proj->forward(u).view({Bsz * L, dt_rank_ + 2 * d_state_});
-  const torch::Tensor Bm = x_dbl.narrow(1, dt_rank_, d_state_).view({Bsz, L, d_state_}).transpose(1, 2);
-  const torch::Tensor Cm = x_dbl.narrow(1, dt_rank_ + d_state_, d_state_).view({Bsz, L, d_state_}).transpose(1, 2);
+  const std::vector<torch::Tensor> dbc = x_dbl.split_with_sizes({dt_rank_, d_state_, d_state_}, 1);
+  const torch::Tensor Bm = dbc[1].view({Bsz, L, d_state_}).transpose(1, 2);
+  const torch::Tensor Cm = dbc[2].view({Bsz, L, d_state_}).transpose(1, 2);
   // dt_proj's bias is added inside the scan (delta_bias), before the softplus.
-  const torch::Tensor delta =
-      torch::mm(x_dbl.narrow(1, 0, dt_rank_), dt_proj->weight.t()).view({Bsz, L, d_inner_}).transpose(1, 2);
+  const torch::Tensor delta = torch::mm(dbc[0], dt_proj->weight.t()).view({Bsz, L, d_inner_}).transpose(1, 2);
   const torch::Tensor A = -torch::exp(A_log_);
+  if (last_only) {  // the encoders' latent: the scan produces only the last step's output
+    const torch::Tensor y_last = ops::selective_scan_last(u.transpose(1, 2), delta, A, Bm, Cm, D_, z, dt_proj->bias,
+                                                          /*delta_softplus=*/true);  // (B, Di)
+    return out_proj->forward(y_last).unsqueeze(1);
+  }
   const torch::Tensor y = ops::selective_scan(u.transpose(1, 2), delta, A, Bm, Cm, D_, z, dt_proj->bias,
                                               /*delta_softplus=*/true);
-  const torch::Tensor y_bl = y.transpose(1, 2);  // (B, L, Di), contiguous memory
-  return out_proj->forward(last_only ? y_bl.narrow(1, L - 1, 1) : y_bl);
+  return out_proj->forward(y.transpose(1, 2));  // (B, L, Di), contiguous memory
 }
 
 MambaState MambaBlockImpl::initial_state(int64_t batch) const {

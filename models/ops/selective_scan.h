@@ -18,4 +18,13 @@ torch::Tensor selective_scan(const torch::Tensor& u, const torch::Tensor& delta,
                              const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
                              const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus);
 
+/// The last time step of selective_scan with the same arguments: y[:, :, L-1] as (Bsz, D), bit for
+/// bit the same values, differentiable. For callers that read only the last step (the encoders'
+/// latent): on the CPU the kernels then skip every other step's output reduction, gating and, in
+/// the backward, dy terms. On CUDA it is the full scan's last column.
+torch::Tensor selective_scan_last(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                                  const torch::Tensor& B, const torch::Tensor& C,
+                                  const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
+                                  const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus);
+
 }  // namespace mdqn::ops

@@ -165,15 +165,22 @@ void run_bwd(const SelectiveScanBwdParams& p, const torch::Tensor& u) {
 
 torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
                            const torch::Tensor& B, const torch::Tensor& C, const torch::Tensor& D,
-                           const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus) {
+                           const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus, bool last_only) {
   const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
+  TORCH_CHECK(!last_only || dims.seqlen >= 1,
+              "selective_scan_last: argument 'u' must have at least one time step (L >= 1), got shape ",
+              shape_str(u.sizes()));
   // Like mamba-ssm, out takes delta's layout: in the block that is (Bsz, L, D) memory, so the
   // out_proj that follows reads it as a plain matrix with no transposed copy.
   const bool dense = delta.is_non_overlapping_and_dense();
-  torch::Tensor out = dense ? torch::empty_like(delta) : torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
+  torch::Tensor out = last_only ? torch::empty({dims.batch, dims.dim}, u.options())
+                      : dense   ? torch::empty_like(delta)
+                                : torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
   SelectiveScanParams p = fill_params(dims, u, delta, A, as_groups(B), as_groups(C), D, z, delta_bias, softplus);
+  p.last_only = last_only;
   p.out_ptr = out.data_ptr();
-  p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1), p.out_l_stride = out.stride(2);
+  p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1);
+  p.out_l_stride = last_only ? 0 : out.stride(2);
   run_fwd(p, u);
   return out;
 }
@@ -188,14 +195,15 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
   static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& u, const torch::Tensor& delta,
                                const torch::Tensor& A, const torch::Tensor& B, const torch::Tensor& C,
                                const c10::optional<torch::Tensor>& Dopt, const c10::optional<torch::Tensor>& zopt,
-                               const c10::optional<torch::Tensor>& bias_opt, bool softplus) {
+                               const c10::optional<torch::Tensor>& bias_opt, bool softplus, bool last_only) {
     // Optional inputs travel as c10::optional: LibTorch 1.13 rejects undefined Tensor arguments.
     const torch::Tensor D = value_or_undefined(Dopt), z = value_or_undefined(zopt);
     const torch::Tensor delta_bias = value_or_undefined(bias_opt);
     // The backward recomputes the states from the inputs, so the inputs are all it needs.
     ctx->save_for_backward({u, delta, A, B, C, D, z, delta_bias});
     ctx->saved_data["softplus"] = softplus;
-    return forward_impl(u, delta, A, B, C, D, z, delta_bias, softplus);
+    ctx->saved_data["last_only"] = last_only;
+    return forward_impl(u, delta, A, B, C, D, z, delta_bias, softplus, last_only);
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grad_outputs) {
@@ -203,14 +211,17 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     const torch::Tensor &u = s[0], &delta = s[1], &A = s[2], &B = s[3], &C = s[4], &D = s[5], &z = s[6],
                         &delta_bias = s[7];
     const bool softplus = ctx->saved_data["softplus"].toBool();
+    const bool last_only = ctx->saved_data["last_only"].toBool();
     torch::Tensor dout = grad_outputs[0];
-    if (!dout.defined()) dout = torch::zeros_like(u);
+    if (!dout.defined()) dout = last_only ? torch::zeros({u.size(0), u.size(1)}, u.options()) : torch::zeros_like(u);
     const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
     const torch::Tensor B4 = as_groups(B), C4 = as_groups(C);
     SelectiveScanBwdParams p;
     static_cast<SelectiveScanParams&>(p) = fill_params(dims, u, delta, A, B4, C4, D, z, delta_bias, softplus);
+    p.last_only = last_only;
     p.dout_ptr = dout.data_ptr();
-    p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1), p.dout_l_stride = dout.stride(2);
+    p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1);
+    p.dout_l_stride = last_only ? 0 : dout.stride(2);
     const auto opts = u.options();
     torch::Tensor du = torch::empty({dims.batch, dims.dim, dims.seqlen}, opts);
     torch::Tensor ddelta = torch::empty_like(du);
@@ -223,9 +234,27 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     if (z.defined()) dz = torch::empty_like(du), p.dz_ptr = dz.data_ptr();
     if (delta_bias.defined()) ddelta_bias = torch::empty({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
     run_bwd(p, u);
-    return {du, ddelta, dA, dB.view(B.sizes()), dC.view(C.sizes()), dD, dz, ddelta_bias, torch::Tensor()};
+    return {du,          ddelta,         dA, dB.view(B.sizes()), dC.view(C.sizes()), dD, dz,
+            ddelta_bias, torch::Tensor(), torch::Tensor()};
   }
 };
+
+}  // namespace
+
+namespace {
+
+torch::Tensor scan(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A, const torch::Tensor& B,
+                   const torch::Tensor& C, const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
+                   const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus, bool last_only) {
+  const torch::Tensor Dt = value_or_undefined(D), zt = value_or_undefined(z), bt = value_or_undefined(delta_bias);
+  const bool needs_grad = torch::GradMode::is_enabled() &&
+                          (u.requires_grad() || delta.requires_grad() || A.requires_grad() || B.requires_grad() ||
+                           C.requires_grad() || (Dt.defined() && Dt.requires_grad()) ||
+                           (zt.defined() && zt.requires_grad()) || (bt.defined() && bt.requires_grad()));
+  // Acting and target-network passes skip the autograd node entirely.
+  if (!needs_grad) return forward_impl(u, delta, A, B, C, Dt, zt, bt, delta_softplus, last_only);
+  return SelectiveScanFunction::apply(u, delta, A, B, C, D, z, delta_bias, delta_softplus, last_only);
+}
 
 }  // namespace
 
@@ -233,14 +262,20 @@ torch::Tensor selective_scan(const torch::Tensor& u, const torch::Tensor& delta,
                              const torch::Tensor& B, const torch::Tensor& C, const c10::optional<torch::Tensor>& D,
                              const c10::optional<torch::Tensor>& z, const c10::optional<torch::Tensor>& delta_bias,
                              bool delta_softplus) {
-  const torch::Tensor Dt = value_or_undefined(D), zt = value_or_undefined(z), bt = value_or_undefined(delta_bias);
-  const bool needs_grad = torch::GradMode::is_enabled() &&
-                          (u.requires_grad() || delta.requires_grad() || A.requires_grad() || B.requires_grad() ||
-                           C.requires_grad() || (Dt.defined() && Dt.requires_grad()) ||
-                           (zt.defined() && zt.requires_grad()) || (bt.defined() && bt.requires_grad()));
-  // Acting and target-network passes skip the autograd node entirely.
-  if (!needs_grad) return forward_impl(u, delta, A, B, C, Dt, zt, bt, delta_softplus);
-  return SelectiveScanFunction::apply(u, delta, A, B, C, D, z, delta_bias, delta_softplus);
+  return scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus, /*last_only=*/false);
+}
+
+torch::Tensor selective_scan_last(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                                  const torch::Tensor& B, const torch::Tensor& C,
+                                  const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
+                                  const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus) {
+  // The CUDA kernels have no last-only mode: there the full scan runs and autograd selects.
+  if (u.defined() && u.is_cuda()) {
+    TORCH_CHECK(u.dim() == 3 && u.size(2) >= 1,
+                "selective_scan_last: argument 'u' must have shape (Bsz, D, L) with L >= 1, got ", shape_str(u.sizes()));
+    return scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus, false).select(2, u.size(2) - 1);
+  }
+  return scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus, /*last_only=*/true);
 }
 
 }  // namespace mdqn::ops

@@ -15,6 +15,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "models/ops/selective_scan/selective_scan_cpu_inputs.h"
 #include "models/ops/selective_scan/selective_scan_cpu_math.h"
 #include "models/ops/selective_scan/selective_scan_cpu_rows.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
@@ -35,102 +36,6 @@ bool use_row_kernels(int64_t N) {
   (void)N;
   return false;
 #endif
-}
-
-// Copies B or C of one (batch, group) into a contiguous (L, N) tile: the lanes of one time step
-// become unit-stride, and the tile is reused by every channel of the group.
-template <typename T>
-void pack_tile(const T* src, int64_t n_stride, int64_t l_stride, int64_t L, int64_t N, T* dst) {
-  for (int64_t t = 0; t < L; ++t)
-    for (int64_t n = 0; n < N; ++n) dst[t * N + n] = src[n * n_stride + t * l_stride];
-}
-
-template <typename T>
-struct RowInputs {
-  const T* u;
-  const T* delta;
-  const T* z;
-  int64_t u_l, delta_l, z_l;
-  T D, bias;
-};
-
-template <typename T>
-RowInputs<T> row_inputs(const SelectiveScanParams& p, int64_t b, int64_t d) {
-  RowInputs<T> r;
-  r.u = static_cast<const T*>(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
-  r.delta = static_cast<const T*>(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
-  r.z = p.z_ptr ? static_cast<const T*>(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride : nullptr;
-  r.u_l = p.u_l_stride;
-  r.delta_l = p.delta_l_stride;
-  r.z_l = p.z_l_stride;
-  r.D = p.D_ptr ? static_cast<const T*>(p.D_ptr)[d * p.D_stride] : T(0);
-  r.bias = p.delta_bias_ptr ? static_cast<const T*>(p.delta_bias_ptr)[d * p.delta_bias_stride] : T(0);
-  return r;
-}
-
-template <typename T>
-void load_A_row(const SelectiveScanParams& p, int64_t d, T* Ad) {
-  const T* A = static_cast<const T*>(p.A_ptr) + d * p.A_d_stride;
-  for (int64_t n = 0; n < p.dstate; ++n) Ad[n] = A[n * p.A_n_stride];
-}
-
-// A block of rows' time-step inputs made contiguous ((rows, L) each), with the per-step
-// transcendentals done as long vector loops over rows x L: raw = delta + bias, dt = softplus(raw)
-// or raw, sz = sigmoid(z), gate = z * sz, sraw = sigmoid(raw) (backward only). Blocking rows keeps
-// these loops long when L is short (L = 8 in RL), where per-row loops were mostly overhead.
-template <typename T>
-struct RowBuffers {
-  T *u, *raw, *dt, *z, *sz, *gate, *sraw;
-  RowBuffers row(int64_t i, int64_t L) const {
-    const int64_t o = i * L;
-    return {u + o, raw + o, dt + o, z + o, sz + o, gate + o, sraw + o};
-  }
-};
-constexpr int64_t kRowBuffers = 7;
-constexpr int64_t kRowBlockElems = 4096;
-
-inline int64_t row_block(int64_t L, int64_t rows) { return std::max<int64_t>(1, std::min(rows, kRowBlockElems / std::max<int64_t>(L, 1))); }
-
-template <typename T>
-RowBuffers<T> carve_rows(T* base, int64_t n) {
-  return {base, base + n, base + 2 * n, base + 3 * n, base + 4 * n, base + 5 * n, base + 6 * n};
-}
-
-template <typename T>
-void prepare_rows(const SelectiveScanParams& p, int64_t b, int64_t d0, int64_t rows, int64_t L, bool backward,
-                  const RowBuffers<T>& rb) {
-  const int64_t n = rows * L;
-  for (int64_t i = 0; i < rows; ++i) {
-    const RowInputs<T> r = row_inputs<T>(p, b, d0 + i);
-    T* __restrict u = rb.u + i * L;
-    T* __restrict raw = rb.raw + i * L;
-    for (int64_t t = 0; t < L; ++t) {
-      u[t] = r.u[t * r.u_l];
-      raw[t] = r.delta[t * r.delta_l] + r.bias;
-    }
-    if (r.z) {
-      T* __restrict z = rb.z + i * L;
-      for (int64_t t = 0; t < L; ++t) z[t] = r.z[t * r.z_l];
-    }
-  }
-  const T* __restrict raw = rb.raw;
-  T* __restrict dt = rb.dt;
-  if (p.delta_softplus) {
-    for (int64_t k = 0; k < n; ++k) dt[k] = softplus_lane(raw[k]);
-    if (backward) {
-      T* __restrict sraw = rb.sraw;
-      for (int64_t k = 0; k < n; ++k) sraw[k] = raw[k] > T(20) ? T(1) : sigmoid_lane(raw[k]);
-    }
-  } else {
-    std::copy(raw, raw + n, dt);
-  }
-  if (p.z_ptr) {
-    const T* __restrict z = rb.z;
-    T* __restrict sz = rb.sz;
-    T* __restrict gate = rb.gate;
-    for (int64_t k = 0; k < n; ++k) sz[k] = sigmoid_lane(z[k]);
-    for (int64_t k = 0; k < n; ++k) gate[k] = z[k] * sz[k];
-  }
 }
 
 // h = exp(dt A) h + dt u B; hc = h C. Also stores the decays and states when `a` / `hs` are given.
@@ -155,7 +60,8 @@ template <typename T>
 void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>& scratch) {
   const int64_t L = p.seqlen, N = p.dstate;
   const int64_t blk = row_block(L, p.dim_per_group);
-  scratch.assign(static_cast<size_t>(2 * L * N + 3 * N + L + kRowBuffers * blk * L), T(0));
+  // Every scratch value is written before it is read, so a reused buffer needs no zero fill.
+  scratch.resize(static_cast<size_t>(2 * L * N + 3 * N + L + kRowBuffers * blk * L));
   T* Bt = scratch.data();
   T* Ct = Bt + L * N;
   T* Ad = Ct + L * N;
@@ -180,12 +86,15 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
     if constexpr (std::is_same_v<T, float>) {
       if (rows_path) {
         rows::with_nv(N, [&](auto nv) {
-          rows::scan_row<decltype(nv)::value, false>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr, ys);
+          if (p.last_only)
+            rows::scan_row<decltype(nv)::value, false, true>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr, ys);
+          else
+            rows::scan_row<decltype(nv)::value, false>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr, ys);
         });
-        for (int64_t t = 0; t < L; ++t) {
+        for (int64_t t = p.last_only ? L - 1 : 0; t < L; ++t) {
           T y = ys[t] + r.D * rb.u[t];
           if (r.z) y *= rb.gate[t];
-          out[t * p.out_l_stride] = y;
+          out[p.last_only ? 0 : t * p.out_l_stride] = y;
         }
         continue;
       }
@@ -194,9 +103,10 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
     std::fill(h, h + N, T(0));
     for (int64_t t = 0; t < L; ++t) {
       scan_lanes(Ad, Bt + t * N, Ct + t * N, rb.dt[t], rb.dt[t] * rb.u[t], h, hc, N);
+      if (p.last_only && t + 1 < L) continue;
       T y = lane_sum(hc, N) + r.D * rb.u[t];
       if (r.z) y *= rb.gate[t];
-      out[t * p.out_l_stride] = y;
+      out[p.last_only ? 0 : t * p.out_l_stride] = y;
     }
   }
 }
@@ -234,7 +144,8 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
   const int64_t L = p.seqlen, N = p.dstate, Dm = p.dim;
   // Tiles: B, C, dB, dC, decays a[t], states h[t] (each L x N), dy per step, then per-lane rows.
   const int64_t blk = row_block(L, p.dim_per_group);
-  scratch.assign(static_cast<size_t>(6 * L * N + 4 * L + 6 * N + kRowBuffers * blk * L), T(0));
+  // Only the accumulated tiles (dB, dC) and the zero state need a fill; the rest is written first.
+  scratch.resize(static_cast<size_t>(6 * L * N + 4 * L + 6 * N + kRowBuffers * blk * L));
   T* Bt = scratch.data();
   T* Ct = Bt + L * N;
   T* dBt = Ct + L * N;
@@ -252,6 +163,8 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
   T* s1s = ys + L;
   T* s2s = s1s + L;
   const RowBuffers<T> rbs = carve_rows(s2s + L, blk * L);
+  std::fill(dBt, dBt + 2 * L * N, T(0));  // dB and dC tiles
+  std::fill(zeros, zeros + N, T(0));
   [[maybe_unused]] const bool rows_path = use_row_kernels<T>(N);
   pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
             p.B_l_stride, L, N, Bt);
@@ -274,10 +187,18 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
     if constexpr (std::is_same_v<T, float>) {
       if (rows_path) {
         rows::with_nv(N, [&](auto nv) {
-          rows::scan_row<decltype(nv)::value, true>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
+          if (p.last_only)
+            rows::scan_row<decltype(nv)::value, true, true>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
+          else
+            rows::scan_row<decltype(nv)::value, true>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
         });
         for (int64_t t = 0; t < L; ++t) {
-          const T gt = dout[t * p.dout_l_stride];
+          if (p.last_only && t + 1 < L) {
+            if (r.z) dz[t] = T(0);
+            dys[t] = T(0);
+            continue;
+          }
+          const T gt = dout[p.last_only ? 0 : t * p.dout_l_stride];
           if (r.z) {
             const T y = ys[t] + r.D * rb.u[t];
             const T zt = rb.z[t], sz = rb.sz[t];
@@ -288,8 +209,13 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
           }
         }
         rows::with_nv(N, [&](auto nv) {
-          rows::bwd_reverse_row<decltype(nv)::value>(Ad, Bt, Ct, a, hs, rb.dt, rb.u, dys, L, dBt, dCt, s1s, s2s,
-                                                     part.dA.data() + (b * Dm + d) * N);
+          float* dA_row = part.dA.data() + (b * Dm + d) * N;
+          if (p.last_only)
+            rows::bwd_reverse_row<decltype(nv)::value, true>(Ad, Bt, Ct, a, hs, rb.dt, rb.u, dys, L, dBt, dCt, s1s,
+                                                             s2s, dA_row);
+          else
+            rows::bwd_reverse_row<decltype(nv)::value>(Ad, Bt, Ct, a, hs, rb.dt, rb.u, dys, L, dBt, dCt, s1s, s2s,
+                                                       dA_row);
         });
         T dD = T(0), dbias = T(0);
         for (int64_t t = L - 1; t >= 0; --t) {
@@ -312,7 +238,12 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
       const T dt = rb.dt[t];
       T* ht = hs + t * N;
       scan_lanes_saving(Ad, Bt + t * N, t > 0 ? ht - N : zeros, dt, dt * rb.u[t], a + t * N, ht, N);
-      const T gt = dout[t * p.dout_l_stride];
+      if (p.last_only && t + 1 < L) {  // no upstream gradient before the last step
+        if (r.z) dz[t] = T(0);
+        dys[t] = T(0);
+        continue;
+      }
+      const T gt = dout[p.last_only ? 0 : t * p.dout_l_stride];
       if (r.z) {
         T* hc = t1;
         const T* Cn = Ct + t * N;

@@ -72,11 +72,23 @@ inline float softplus_lane(float x) {
   return x > 20.0f ? x : v;
 }
 inline float sigmoid_lane(float x) { return 1.0f / (1.0f + exp_lane(-x)); }
+// softplus(x) as softplus_lane (the same bits) and sigmoid(x), its derivative, from one shared
+// exp(-|x|): the backward needs both for every step. 1 above the identity threshold 20.
+inline void softplus_sigmoid_lane(float x, float& sp, float& sg) {
+  const float e = exp_lane(-std::abs(x));
+  const float s = 1.0f / (1.0f + e);
+  sp = x > 20.0f ? x : std::max(x, 0.0f) + log1p_lane(e);
+  sg = x > 20.0f ? 1.0f : (x >= 0.0f ? s : e * s);
+}
 
 // Double is the gradcheck path: accuracy over speed.
 inline double exp_lane(double x) { return std::exp(x); }
 inline double softplus_lane(double x) { return x <= 20.0 ? std::log1p(std::exp(x)) : x; }
 inline double sigmoid_lane(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+inline void softplus_sigmoid_lane(double x, double& sp, double& sg) {
+  sp = softplus_lane(x);
+  sg = x > 20.0 ? 1.0 : sigmoid_lane(x);
+}
 
 // Eight independent partial sums: vectorises without -ffast-math, and the fixed order keeps the
 // result bit-reproducible run to run.

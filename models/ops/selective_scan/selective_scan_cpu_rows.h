@@ -81,7 +81,8 @@ constexpr float kLog2e = 1.44269504088896341f;
 // Forward of one row: h_t = exp(dt_t A) h_{t-1} + dt_t u_t B_t and ys[t] = sum_n h_t C_t (before D
 // and the gate). Bt, Ct are (L, N) tiles; Ad is A's row. With kSave (backward pass 1) it also keeps
 // the decays a_t and states h_t in (L, N) tiles for the reverse pass; ys is then needed for dz.
-template <int NV, bool kSave>
+// With kLastOnly only ys[L-1] is computed (same bits as the full pass gives there).
+template <int NV, bool kSave, bool kLastOnly = false>
 void scan_row(const float* Ad, const float* Bt, const float* Ct, const float* dt, const float* u, int64_t L,
               float* a, float* hs, float* ys) {
   constexpr int N = 8 * NV;
@@ -102,16 +103,23 @@ void scan_row(const float* Ad, const float* Bt, const float* Ct, const float* dt
         store8(a + t * N + 8 * k, at);
         store8(hs + t * N + 8 * k, h[k]);
       }
-      acc = h[k] * load8(Cn + 8 * k) + acc;
+      if constexpr (!kLastOnly) acc = h[k] * load8(Cn + 8 * k) + acc;
     }
-    ys[t] = hsum(acc);
+    if constexpr (!kLastOnly) ys[t] = hsum(acc);
+  }
+  if constexpr (kLastOnly) {
+    const float* Cn = Ct + (L - 1) * N;
+    v8f acc = splat(0.0f);
+    for (int k = 0; k < NV; ++k) acc = h[k] * load8(Cn + 8 * k) + acc;
+    ys[L - 1] = hsum(acc);
   }
 }
 
 // Backward pass 2 of one row, last step to first: lam_t = dy_t C_t + a_{t+1} lam_{t+1}; per step
 // s1[t] = sum_n lam B and s2[t] = sum_n A lam a_t h_{t-1}; dA += dt lam a_t h_{t-1} (returned in
 // dA, N floats), and the row's share of dB_t += lam dt u, dC_t += dy h_t added into the tiles.
-template <int NV>
+// kLastOnly: dy_t = 0 before the last step, so those steps skip the dy C and dy h terms (dC stays 0).
+template <int NV, bool kLastOnly = false>
 void bwd_reverse_row(const float* Ad, const float* Bt, const float* Ct, const float* a, const float* hs,
                      const float* dt, const float* u, const float* dys, int64_t L, float* dBt, float* dCt, float* s1,
                      float* s2, float* dA) {
@@ -125,6 +133,7 @@ void bwd_reverse_row(const float* Ad, const float* Bt, const float* Ct, const fl
   // loop has no branches: the first and last steps are peeled off the loop below.
   auto step = [&](int64_t t, auto has_next, auto has_prev) {
     constexpr bool kNext = decltype(has_next)::value, kPrev = decltype(has_prev)::value;
+    constexpr bool kNoDy = kLastOnly && kNext;  // every step but the last
     const v8f dy = splat(dys[t]), dtv = splat(dt[t]), dtu = splat(dt[t] * u[t]);
     const float* Bn = Bt + t * N;
     const float* Cn = Ct + t * N;
@@ -136,11 +145,12 @@ void bwd_reverse_row(const float* Ad, const float* Bt, const float* Ct, const fl
     float* dCn = dCt + t * N;
     v8f acc1 = splat(0.0f), acc2 = splat(0.0f);
     for (int k = 0; k < NV; ++k) {
-      const v8f Cv = load8(Cn + 8 * k);
-      if constexpr (kNext) {
-        lam[k] = load8(an + 8 * k) * lam[k] + dy * Cv;
+      if constexpr (kNoDy) {
+        lam[k] = load8(an + 8 * k) * lam[k];
+      } else if constexpr (kNext) {
+        lam[k] = load8(an + 8 * k) * lam[k] + dy * load8(Cn + 8 * k);
       } else {
-        lam[k] = dy * Cv;
+        lam[k] = dy * load8(Cn + 8 * k);
       }
       acc1 = lam[k] * load8(Bn + 8 * k) + acc1;
       if constexpr (kPrev) {
@@ -149,7 +159,7 @@ void bwd_reverse_row(const float* Ad, const float* Bt, const float* Ct, const fl
         dAv[k] = dtv * la + dAv[k];
       }
       store8(dBn + 8 * k, lam[k] * dtu + load8(dBn + 8 * k));
-      store8(dCn + 8 * k, dy * load8(ht + 8 * k) + load8(dCn + 8 * k));
+      if constexpr (!kNoDy) store8(dCn + 8 * k, dy * load8(ht + 8 * k) + load8(dCn + 8 * k));
     }
     s1[t] = hsum(acc1);
     s2[t] = hsum(acc2);

@@ -22,6 +22,10 @@ struct SelectiveScanParams {
   int64_t D_stride = 0, delta_bias_stride = 0;
 
   bool delta_softplus = false;
+  /// Only the last time step's output: out (and in the backward dout) is (batch, dim), its l stride
+  /// unused. The state still runs over every step; the CPU kernels skip the other steps' output
+  /// reductions and, in the backward, their dy terms (which are zero).
+  bool last_only = false;
 
   const void* u_ptr = nullptr;
   const void* delta_ptr = nullptr;
