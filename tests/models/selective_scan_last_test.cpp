@@ -87,18 +87,39 @@ TEST_CASE("selective_scan_last: every combination of D, z, delta_bias and softpl
     }
 }
 
-TEST_CASE("selective_scan_last: (B, L, D)-strided inputs as the Mamba block passes them", "[models][selective_scan]") {
+TEST_CASE("selective_scan: (B, L, D)-strided inputs as the Mamba block passes them, forward and gradients",
+          "[models][selective_scan]") {
+  // The gradients of u, delta and z come back in their inputs' (B, L, D) memory layout on the CPU;
+  // their values must not depend on it. Compared with the same scan on contiguous copies.
   torch::manual_seed(3);
   const int64_t Bsz = 3, L = 8, Dm = 16, N = 32;
-  const torch::Tensor u = torch::randn({Bsz, L, Dm}).transpose(1, 2);
-  const torch::Tensor delta = (0.5 * torch::rand({Bsz, L, Dm})).transpose(1, 2);
-  const torch::Tensor z = torch::randn({Bsz, L, 2 * Dm}).narrow(2, Dm, Dm).transpose(1, 2);
-  const torch::Tensor A = -0.5 * torch::rand({Dm, N});
-  const torch::Tensor B = torch::randn({Bsz, L, N}).transpose(1, 2), C = torch::randn({Bsz, L, N}).transpose(1, 2);
-  const torch::Tensor D = torch::randn({Dm}), bias = torch::rand({Dm});
-  const torch::Tensor full = mdqn::ops::selective_scan(u, delta, A, B, C, D, z, bias, true);
-  const torch::Tensor last = mdqn::ops::selective_scan_last(u, delta, A, B, C, D, z, bias, true);
-  CHECK(torch::equal(last, full.select(2, L - 1)));
+  auto leaf = [](const torch::Tensor& t) { return t.detach().clone().set_requires_grad(true); };
+  const torch::Tensor xz = leaf(torch::randn({Bsz, L, 2 * Dm})), dl = leaf(0.5 * torch::rand({Bsz, L, Dm}));
+  const torch::Tensor bc = leaf(torch::randn({Bsz, L, 2 * N}));
+  const torch::Tensor A = -0.5 * torch::rand({Dm, N}), D = torch::randn({Dm}), bias = torch::rand({Dm});
+  for (bool last_only : {true, false}) {
+    INFO("last_only " << last_only);
+    std::vector<torch::Tensor> strided = {xz.narrow(2, 0, Dm).transpose(1, 2), dl.transpose(1, 2),
+                                          bc.narrow(2, 0, N).transpose(1, 2), bc.narrow(2, N, N).transpose(1, 2),
+                                          xz.narrow(2, Dm, Dm).transpose(1, 2)};
+    std::vector<torch::Tensor> dense;
+    for (const auto& t : strided) dense.push_back(leaf(t.contiguous()));
+    auto run = [&](const std::vector<torch::Tensor>& v) {
+      return last_only ? mdqn::ops::selective_scan_last(v[0], v[1], A, v[2], v[3], D, v[4], bias, true)
+                       : mdqn::ops::selective_scan(v[0], v[1], A, v[2], v[3], D, v[4], bias, true);
+    };
+    const torch::Tensor y_s = run(strided), y_d = run(dense);
+    CHECK(torch::equal(y_s, y_d));
+    const torch::Tensor g = torch::randn_like(y_d);
+    y_s.backward(g);
+    y_d.backward(g);
+    CHECK(torch::equal(xz.grad().narrow(2, 0, Dm).transpose(1, 2), dense[0].grad()));
+    CHECK(torch::equal(dl.grad().transpose(1, 2), dense[1].grad()));
+    CHECK(torch::equal(bc.grad().narrow(2, 0, N).transpose(1, 2), dense[2].grad()));
+    CHECK(torch::equal(bc.grad().narrow(2, N, N).transpose(1, 2), dense[3].grad()));
+    CHECK(torch::equal(xz.grad().narrow(2, Dm, Dm).transpose(1, 2), dense[4].grad()));
+    for (const auto& t : {xz, dl, bc}) t.mutable_grad() = torch::Tensor();
+  }
 }
 
 TEST_CASE("selective_scan_last: bad input is refused with the argument named", "[models][selective_scan]") {

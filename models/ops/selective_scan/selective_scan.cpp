@@ -223,15 +223,28 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1);
     p.dout_l_stride = last_only ? 0 : dout.stride(2);
     const auto opts = u.options();
-    torch::Tensor du = torch::empty({dims.batch, dims.dim, dims.seqlen}, opts);
-    torch::Tensor ddelta = torch::empty_like(du);
+    // On the CPU du / ddelta / dz take their inputs' layout (in the Mamba block, (Bsz, L, D) memory),
+    // so the elementwise and GEMM backward steps after the scan read them without strided loops or
+    // copies. The CUDA kernels write the contiguous (Bsz, D, L) layout.
+    auto like = [&](const torch::Tensor& x) {
+      const bool channels_fastest = !u.is_cuda() && x.stride(1) < x.stride(2);
+      return channels_fastest ? torch::empty({dims.batch, dims.seqlen, dims.dim}, opts).transpose(1, 2)
+                              : torch::empty({dims.batch, dims.dim, dims.seqlen}, opts);
+    };
+    torch::Tensor du = like(u), ddelta = like(delta);
     torch::Tensor dA = torch::empty({dims.dim, dims.dstate}, opts);
     torch::Tensor dB = torch::empty(B4.sizes(), opts), dC = torch::empty(C4.sizes(), opts);
     torch::Tensor dD, dz, ddelta_bias;
     p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
     p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
     if (D.defined()) dD = torch::empty({dims.dim}, opts), p.dD_ptr = dD.data_ptr();
-    if (z.defined()) dz = torch::empty_like(du), p.dz_ptr = dz.data_ptr();
+    if (z.defined()) {
+      dz = like(z), p.dz_ptr = dz.data_ptr();
+      p.dz_batch_stride = dz.stride(0), p.dz_d_stride = dz.stride(1), p.dz_l_stride = dz.stride(2);
+    }
+    p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);
+    p.ddelta_batch_stride = ddelta.stride(0), p.ddelta_d_stride = ddelta.stride(1);
+    p.ddelta_l_stride = ddelta.stride(2);
     if (delta_bias.defined()) ddelta_bias = torch::empty({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
     run_bwd(p, u);
     return {du,          ddelta,         dA, dB.view(B.sizes()), dC.view(C.sizes()), dD, dz,

@@ -178,10 +178,10 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
     const RowBuffers<T> rb = rbs.row(i, L);
     const RowInputs<T> r = row_inputs<T>(p, b, d);
     const T* dout = dout_b + d * p.dout_d_stride;
-    const int64_t row = (b * Dm + d) * L;
-    T* du = static_cast<T*>(p.du_ptr) + row;
-    T* ddelta = static_cast<T*>(p.ddelta_ptr) + row;
-    T* dz = p.dz_ptr ? static_cast<T*>(p.dz_ptr) + row : nullptr;
+    T* du = static_cast<T*>(p.du_ptr) + b * p.du_batch_stride + d * p.du_d_stride;
+    T* ddelta = static_cast<T*>(p.ddelta_ptr) + b * p.ddelta_batch_stride + d * p.ddelta_d_stride;
+    T* dz = p.dz_ptr ? static_cast<T*>(p.dz_ptr) + b * p.dz_batch_stride + d * p.dz_d_stride : nullptr;
+    const int64_t du_l = p.du_l_stride, ddelta_l = p.ddelta_l_stride, dz_l = p.dz_l_stride;
     load_A_row(p, d, Ad);
 #if defined(MDQN_SCAN_HAVE_ROWS)
     if constexpr (std::is_same_v<T, float>) {
@@ -194,7 +194,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
         });
         for (int64_t t = 0; t < L; ++t) {
           if (p.last_only && t + 1 < L) {
-            if (r.z) dz[t] = T(0);
+            if (r.z) dz[t * dz_l] = T(0);
             dys[t] = T(0);
             continue;
           }
@@ -202,7 +202,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
           if (r.z) {
             const T y = ys[t] + r.D * rb.u[t];
             const T zt = rb.z[t], sz = rb.sz[t];
-            dz[t] = gt * y * sz * (T(1) + zt * (T(1) - sz));
+            dz[t * dz_l] = gt * y * sz * (T(1) + zt * (T(1) - sz));
             dys[t] = gt * rb.gate[t];
           } else {
             dys[t] = gt;
@@ -221,10 +221,10 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
         for (int64_t t = L - 1; t >= 0; --t) {
           const T ut = rb.u[t], dt = rb.dt[t], dy = dys[t];
           T ddt = s1s[t] * ut + s2s[t];
-          du[t] = r.D * dy + dt * s1s[t];
+          du[t * du_l] = r.D * dy + dt * s1s[t];
           dD += dy * ut;
           if (p.delta_softplus) ddt *= rb.sraw[t];
-          ddelta[t] = ddt;
+          ddelta[t * ddelta_l] = ddt;
           dbias += ddt;
         }
         part.dD[b * Dm + d] = dD;
@@ -239,7 +239,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
       T* ht = hs + t * N;
       scan_lanes_saving(Ad, Bt + t * N, t > 0 ? ht - N : zeros, dt, dt * rb.u[t], a + t * N, ht, N);
       if (p.last_only && t + 1 < L) {  // no upstream gradient before the last step
-        if (r.z) dz[t] = T(0);
+        if (r.z) dz[t * dz_l] = T(0);
         dys[t] = T(0);
         continue;
       }
@@ -250,7 +250,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
         for (int64_t n = 0; n < N; ++n) hc[n] = ht[n] * Cn[n];
         const T y = lane_sum(hc, N) + r.D * rb.u[t];
         const T zt = rb.z[t], sz = rb.sz[t];
-        dz[t] = gt * y * sz * (T(1) + zt * (T(1) - sz));
+        dz[t * dz_l] = gt * y * sz * (T(1) + zt * (T(1) - sz));
         dys[t] = gt * rb.gate[t];
       } else {
         dys[t] = gt;
@@ -266,10 +266,10 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
                     dCt + t * N, N);
       const T s1 = lane_sum(t1, N);
       T ddt = s1 * ut + lane_sum(t2, N);
-      du[t] = r.D * dy + dt * s1;
+      du[t * du_l] = r.D * dy + dt * s1;
       dD += dy * ut;
       if (p.delta_softplus) ddt *= rb.sraw[t];
-      ddelta[t] = ddt;
+      ddelta[t * ddelta_l] = ddt;
       dbias += ddt;
     }
     std::copy(dAacc, dAacc + N, part.dA.data() + (b * Dm + d) * N);

@@ -39,10 +39,17 @@ struct SelectiveScanParams {
 };
 
 /// Backward: the forward params plus the upstream gradient and the gradient outputs. Gradient
-/// outputs are contiguous tensors shaped like their inputs (B/C grads as (batch, ngroups, dstate,
-/// seqlen)); dD / ddelta_bias / dz are null when the matching input is absent.
+/// outputs are tensors shaped like their inputs, contiguous except du / ddelta / dz (strides below;
+/// B/C grads as (batch, ngroups, dstate, seqlen)); dD / ddelta_bias / dz are null when the matching
+/// input is absent.
 struct SelectiveScanBwdParams : SelectiveScanParams {
   int64_t dout_batch_stride = 0, dout_d_stride = 0, dout_l_stride = 0;
+  /// Element strides of du, ddelta, dz (batch, dim, seqlen). The CPU kernels honour any strides (the
+  /// op gives these gradients their inputs' memory layout there); the CUDA kernels require the
+  /// contiguous (batch, dim, seqlen) layout, which the op allocates for CUDA inputs.
+  int64_t du_batch_stride = 0, du_d_stride = 0, du_l_stride = 0;
+  int64_t ddelta_batch_stride = 0, ddelta_d_stride = 0, ddelta_l_stride = 0;
+  int64_t dz_batch_stride = 0, dz_d_stride = 0, dz_l_stride = 0;
   const void* dout_ptr = nullptr;
   void* du_ptr = nullptr;
   void* ddelta_ptr = nullptr;
