@@ -326,3 +326,36 @@ TEST_CASE("selective_scan cuda: the chunked and sequential forwards agree on the
   const ForceFwdKernel f("chunked");
   for_each_variant([&] { CHECK(mismatch(call().to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == ""); });
 }
+
+TEST_CASE("selective_scan_last cuda: the last column of the CUDA scan, and its gradients, against the CPU op",
+          "[cuda][models][selective_scan]") {
+  if (!have_cuda()) return;
+  // On CUDA the last-step form is the full kernel plus a select; (B, L, D)-strided inputs as the
+  // Mamba block passes them, so the CPU side also runs its layout-following gradient outputs.
+  torch::manual_seed(7);
+  const int64_t Bsz = 4, L = 8, Dm = 64, N = 32;
+  const torch::Tensor xz = torch::randn({Bsz, L, 2 * Dm}), dl = 0.5 * torch::rand({Bsz, L, Dm});
+  const torch::Tensor bc = torch::randn({Bsz, L, 2 * N});
+  const torch::Tensor A = -0.5 * torch::rand({Dm, N}), D = torch::randn({Dm}), bias = 0.5 * torch::rand({Dm});
+  const torch::Tensor g = torch::randn({Bsz, Dm});
+  std::vector<std::vector<torch::Tensor>> grads;
+  std::vector<torch::Tensor> outs;
+  for (torch::Device dev : {torch::Device(torch::kCPU), torch::Device(torch::kCUDA)}) {
+    std::vector<torch::Tensor> leaf;
+    for (const auto& t : {xz, dl, bc, A, D, bias}) leaf.push_back(t.to(dev).detach().requires_grad_(true));
+    const torch::Tensor y = mdqn::ops::selective_scan_last(
+        leaf[0].narrow(2, 0, Dm).transpose(1, 2), leaf[1].transpose(1, 2), leaf[3], leaf[2].narrow(2, 0, N).transpose(1, 2),
+        leaf[2].narrow(2, N, N).transpose(1, 2), leaf[4], leaf[0].narrow(2, Dm, Dm).transpose(1, 2), leaf[5], true);
+    REQUIRE(y.sizes() == c10::IntArrayRef({Bsz, Dm}));
+    y.backward(g.to(dev));
+    outs.push_back(y.detach().cpu());
+    grads.emplace_back();
+    for (const auto& t : leaf) grads.back().push_back(t.grad().cpu());
+  }
+  CHECK(mismatch(outs[1], outs[0], 6e-4, 2e-3) == "");
+  const char* names[] = {"dxz", "ddelta", "dBC", "dA", "dD", "ddelta_bias"};
+  for (size_t i = 0; i < grads[0].size(); ++i) {
+    INFO(names[i]);
+    CHECK(mismatch(grads[1][i], grads[0][i], 3e-3, 1e-2) == "");
+  }
+}
