@@ -61,28 +61,58 @@ MambaBlockImpl::MambaBlockImpl(int64_t d_model, const MambaConfig& cfg)
   D_ = register_parameter("D", torch::ones({d_inner_}));
 }
 
+namespace {
+
+// y = x W[rows]^T (+ b[rows]) for a block of a Linear's output rows.
+torch::Tensor linear_rows(const torch::Tensor& x, const torch::nn::Linear& lin, int64_t first, int64_t count) {
+  const torch::Tensor b = lin->bias.defined() ? lin->bias.narrow(0, first, count) : torch::Tensor();
+  return torch::linear(x, lin->weight.narrow(0, first, count), b);
+}
+
+}  // namespace
+
 torch::Tensor MambaBlockImpl::forward(const torch::Tensor& x, bool last_only) {
   TORCH_CHECK(x.dim() == 3 && x.size(2) == d_model_, "MambaBlock: input must have shape (B, L, ", d_model_, "), got ",
               x.sizes());
-  const int64_t Bsz = x.size(0), L = x.size(1);
-  const torch::Tensor xz = in_proj->forward(x);  // (B, L, 2 Di)
+  TORCH_CHECK(!last_only || x.size(1) >= 1, "MambaBlock: last_only needs at least one step, got ", x.sizes());
+  const int64_t Bsz = x.size(0), L = x.size(1), Di = d_inner_, N = d_state_;
   // Everything stays in (B, L, channels) memory so each projection is one plain GEMM; the scan
   // reads (B, Di, L) views of it, since it takes any strides.
-  // split, not two narrows: split's backward is one cat of the parts' gradients, where each narrow
-  // would zero-fill a full-size gradient and autograd would then add the two.
-  const std::vector<torch::Tensor> xz_parts = xz.split(d_inner_, 2);
-  const torch::Tensor& xs = xz_parts[0];
-  const torch::Tensor z = xz_parts[1].transpose(1, 2);
-  const torch::Tensor conv_w = conv1d->weight.view({d_inner_, d_conv_});
+  torch::Tensor xs, z;  // (B, L, Di); (B, Di, L) view
+  if (last_only) {
+    // Only the last step's output is used, and the gate z and C enter the output only at that step
+    // (the state needs u, dt and B at every step): z and C are projected for the last step alone
+    // and broadcast over L with stride 0. The last-step scan never reads them at the other steps,
+    // and their gradients there are exactly zero, so the expand's backward sum is exact.
+    xs = linear_rows(x, in_proj, 0, Di);
+    z = linear_rows(x.select(1, L - 1), in_proj, Di, Di).unsqueeze(2).expand({Bsz, Di, L});
+  } else {
+    // split, not two narrows: split's backward is one cat of the parts' gradients, where each narrow
+    // would zero-fill a full-size gradient and autograd would then add the two.
+    const std::vector<torch::Tensor> xz = in_proj->forward(x).split(Di, 2);
+    xs = xz[0];
+    z = xz[1].transpose(1, 2);
+  }
+  const torch::Tensor conv_w = conv1d->weight.view({Di, d_conv_});
   const c10::optional<torch::Tensor> conv_b =
       conv1d->bias.defined() ? c10::optional<torch::Tensor>(conv1d->bias) : c10::nullopt;
   const torch::Tensor u = torch::silu(ops::causal_conv1d(xs, conv_w, conv_b));  // (B, L, Di)
-  const torch::Tensor x_dbl = x_proj->forward(u).view({Bsz * L, dt_rank_ + 2 * d_state_});
-  const std::vector<torch::Tensor> dbc = x_dbl.split_with_sizes({dt_rank_, d_state_, d_state_}, 1);
-  const torch::Tensor Bm = dbc[1].view({Bsz, L, d_state_}).transpose(1, 2);
-  const torch::Tensor Cm = dbc[2].view({Bsz, L, d_state_}).transpose(1, 2);
+  torch::Tensor dt_in, Bm, Cm;  // (B*L, dt_rank); (B, N, L) views
+  if (last_only) {
+    const torch::Tensor dtb = linear_rows(u, x_proj, 0, dt_rank_ + N).view({Bsz * L, dt_rank_ + N});
+    const std::vector<torch::Tensor> parts = dtb.split_with_sizes({dt_rank_, N}, 1);
+    dt_in = parts[0];
+    Bm = parts[1].view({Bsz, L, N}).transpose(1, 2);
+    Cm = linear_rows(u.select(1, L - 1), x_proj, dt_rank_ + N, N).unsqueeze(2).expand({Bsz, N, L});
+  } else {
+    const std::vector<torch::Tensor> parts =
+        x_proj->forward(u).view({Bsz * L, dt_rank_ + 2 * N}).split_with_sizes({dt_rank_, N, N}, 1);
+    dt_in = parts[0];
+    Bm = parts[1].view({Bsz, L, N}).transpose(1, 2);
+    Cm = parts[2].view({Bsz, L, N}).transpose(1, 2);
+  }
   // dt_proj's bias is added inside the scan (delta_bias), before the softplus.
-  const torch::Tensor delta = torch::mm(dbc[0], dt_proj->weight.t()).view({Bsz, L, d_inner_}).transpose(1, 2);
+  const torch::Tensor delta = torch::mm(dt_in, dt_proj->weight.t()).view({Bsz, L, Di}).transpose(1, 2);
   const torch::Tensor A = -torch::exp(A_log_);
   if (last_only) {  // the encoders' latent: the scan produces only the last step's output
     const torch::Tensor y_last = ops::selective_scan_last(u.transpose(1, 2), delta, A, Bm, Cm, D_, z, dt_proj->bias,

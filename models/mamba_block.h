@@ -36,8 +36,10 @@ class MambaBlockImpl : public torch::nn::Module {
   /// Throws std::invalid_argument for sizes out of range (d_state 1..256, d_conv >= 1, ...).
   MambaBlockImpl(int64_t d_model, const MambaConfig& cfg);
 
-  /// x (B, L, d_model) -> (B, L, d_model); with last_only, (B, 1, d_model): only the last step's
-  /// output goes through out_proj (the scan still runs over all L), for encoders that read only it.
+  /// x (B, L, d_model) -> (B, L, d_model); with last_only, (B, 1, d_model), the same values as the
+  /// full output's last step, for encoders that read only it: the gate z and C are projected for
+  /// the last step alone, the scan produces only that step (it still runs the state over all L),
+  /// and only that step goes through out_proj.
   torch::Tensor forward(const torch::Tensor& x, bool last_only = false);
 
   /// Zero state for a batch of `batch` sequences.

@@ -1,7 +1,8 @@
 // `mdqn bench train`: DQN updates per second (batch 64, T 8, the highway preset network) for each
 // encoder, and end-to-end env steps per second with one update per step; with --vs-python, the
-// same update in plain PyTorch (scripts/bench/python_reference_update.py) in the same invocation.
-#include <array>
+// same update in plain PyTorch (scripts/bench/python_reference_update.py) in the same invocation,
+// timed in rounds that alternate with mdqn's.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "core/sequence_window.h"
 #include "envs/registry.h"
 #include "experiments/bench/benchmarks.h"
+#include "experiments/bench/python_reference.h"
 
 namespace mdqn::experiments {
 
@@ -77,31 +79,6 @@ BenchRow rate_row(const std::string& name, int repeats, int64_t n, const std::fu
   return {name, median(r), *std::min_element(r.begin(), r.end()), *std::max_element(r.begin(), r.end()), "/s", repeats};
 }
 
-/// Runs the Python reference; returns its median updates/s, or a negative value with `why` set.
-double python_updates_per_s(const std::string& model, int updates, int repeats, std::string& why) {
-  const char* py = std::getenv("MDQN_PYTHON");
-  const std::string python = py ? py : "/usr/bin/python3";
-  std::ostringstream cmd;
-  cmd << core::allocator_env() << " " << python << " " << MDQN_SOURCE_DIR
-      << "/scripts/bench/python_reference_update.py --model " << model << " --updates " << updates << " --repeats "
-      << repeats << " 2>&1";
-  FILE* p = popen(cmd.str().c_str(), "r");
-  if (!p) {
-    why = "cannot start " + python;
-    return -1;
-  }
-  std::string out;
-  std::array<char, 512> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int rc = pclose(p);
-  const auto k = out.find("\"updates_per_s\": ");
-  if (rc != 0 || k == std::string::npos) {
-    why = "Python reference failed (needs Debian's python3-torch): " + out.substr(0, 300);
-    return -1;
-  }
-  return std::stod(out.substr(k + 17));
-}
-
 }  // namespace
 
 std::vector<BenchReport> bench_train(const BenchOptions& o) {
@@ -151,17 +128,32 @@ std::vector<BenchReport> bench_train(const BenchOptions& o) {
       s->buffer->update_priorities(b.indices, u.abs_td);
     }));
     if (o.vs_python) {
-      std::string why;
-      const double py = python_updates_per_s(m, static_cast<int>(o.quick ? 5 : (m == "mamba" ? 20 : n)), repeats, why);
-      if (py > 0) {
-        r.rows.push_back({m + ": Python reference updates/s", py, py, py, "/s", repeats});
+      // Rounds alternate between the two sides (the VM's speed drifts over minutes), each side's
+      // median over its own rounds; the Python process stays alive between its rounds.
+      PythonReference py(m);
+      const int n_py = o.quick ? 5 : (m == "mamba" ? 20 : static_cast<int>(n));
+      std::vector<double> ours, theirs;
+      for (int i = 0; i < repeats && py.ok(); ++i) {
+        ours.push_back(rate(n, [&] { s->learner->update(fixed); }));
+        const double t = py.round(n_py);
+        if (t > 0) theirs.push_back(t);
+      }
+      if (py.ok() && !theirs.empty()) {
+        auto row = [&](const std::string& name, const std::vector<double>& v) {
+          return BenchRow{name, median(v), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()),
+                          "/s", static_cast<int>(v.size())};
+        };
+        const BenchRow a = row(m + ": mdqn updates/s, rounds alternating with Python", ours);
+        const BenchRow b = row(m + ": Python reference updates/s", theirs);
+        r.rows.push_back(a);
+        r.rows.push_back(b);
         const double target = m == "mamba" ? 5.0 : 3.0;
-        const double ratio = upd.median / py;
+        const double ratio = a.median / b.median;
         std::ostringstream t;
         t << ">= " << target << "x";
         r.ratios.push_back({m + ": mdqn / Python updates/s", ratio, t.str(), ratio >= target});
       } else {
-        r.notes.push_back(m + ": " + why);
+        r.notes.push_back(m + ": " + py.error());
       }
     }
   }

@@ -10,6 +10,7 @@ LibTorch 1.13 backend as the default mdqn build). Prints one JSON line: {"model"
 import argparse
 import json
 import math
+import sys
 import time
 
 import torch
@@ -107,6 +108,10 @@ def main():
     p.add_argument("--updates", type=int, default=200)
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--clip", type=float, default=0.5)
+    p.add_argument("--serve", action="store_true",
+                   help="after warm-up print 'ready', then for each stdin line N run N timed updates and print "
+                        "one JSON line; 'quit' or EOF ends (mdqn bench train --vs-python alternates its rounds "
+                        "with these)")
     a = p.parse_args()
     torch.set_num_threads(1)
     torch.manual_seed(0)
@@ -135,6 +140,17 @@ def main():
 
     for _ in range(10):
         update()
+    if a.serve:
+        print("ready", flush=True)
+        for line in sys.stdin:
+            if line.strip() in ("", "quit"):
+                break
+            n = int(line)
+            t0 = time.perf_counter()
+            for _ in range(n):
+                update()
+            print(json.dumps({"model": a.model, "updates_per_s": n / (time.perf_counter() - t0)}), flush=True)
+        return
     rates = []
     for _ in range(a.repeats):
         t0 = time.perf_counter()

@@ -121,3 +121,32 @@ TEST_CASE("MambaBlock: last_only gives the full forward's last step", "[models][
   CHECK(last.sizes() == torch::IntArrayRef({3, 1, 32}));
   CHECK(mdqn::testing::mismatch(last.select(1, 0), full.select(1, 6), 1e-6, 1e-6) == "");
 }
+
+TEST_CASE("MambaBlock: last_only's gradients equal the full forward's through its last step",
+          "[models][mamba_block]") {
+  // last_only projects z and C for the last step only and scans with selective_scan_last; every
+  // parameter's and the input's gradient must match the full path's.
+  for (bool bias : {false, true}) {
+    INFO("bias " << bias);
+    torch::manual_seed(7);
+    mdqn::models::MambaConfig cfg = small_config();
+    cfg.bias = bias;
+    MambaBlock block(32, cfg);
+    const torch::Tensor x = torch::randn({3, 7, 32});
+    const torch::Tensor g = torch::randn({3, 32});
+    std::vector<std::vector<torch::Tensor>> grads;
+    for (bool last_only : {false, true}) {
+      const torch::Tensor xi = x.clone().set_requires_grad(true);
+      block->zero_grad();
+      const torch::Tensor y = block->forward(xi, last_only);
+      (y.select(1, y.size(1) - 1) * g).sum().backward();
+      grads.push_back({xi.grad().clone()});
+      for (const auto& p : block->parameters()) grads.back().push_back(p.grad().clone());
+    }
+    const auto names = block->named_parameters().keys();
+    for (size_t i = 0; i < grads[0].size(); ++i) {
+      INFO((i == 0 ? std::string("input") : names[i - 1]));
+      CHECK(mdqn::testing::mismatch(grads[1][i], grads[0][i], 1e-5, 1e-6) == "");
+    }
+  }
+}
