@@ -26,7 +26,6 @@ namespace {
 namespace rows {
 
 typedef float v8f __attribute__((vector_size(32)));
-typedef int32_t v8i __attribute__((vector_size(32)));
 typedef uint32_t v8u __attribute__((vector_size(32)));
 
 inline v8f load8(const float* p) {
@@ -57,7 +56,9 @@ inline float hsum(v8f v) {
 // 2^x: round to nearest with the 1.5 * 2^23 trick (which also leaves the integer in the low mantissa
 // bits), a degree-5 fit of 2^r on [-0.5, 0.5] (2.4e-7 relative error evaluated in float32, about
 // 2 ulp, like the natural-exp lane of the generic kernel), and the integer added to the exponent
-// field. Clamped to [-125, 127] so the exponent stays normal; exactly 0 below -125.
+// field. Clamped to [-125, 127] so the exponent stays normal: below -125 it returns 2^-125 (about
+// 2.4e-38) instead of 0, a decay no state can tell from 0. Dropping the exact-zero mask freed a
+// register in the N = 32 loop, whose constants and states spilled (perf): forward 2.37 -> 2.26 ms.
 inline v8f exp2_v8(v8f x) {
   const v8f magic = splat(12582912.0f);
   const v8f xc = vmin(vmax(x, splat(-125.0f)), splat(127.0f));
@@ -71,9 +72,7 @@ inline v8f exp2_v8(v8f x) {
   p = p * r + splat(6.93146944e-1f);
   p = p * r + splat(1.00000012f);
   const v8u n = (v8u)t - (v8u)magic;  // unsigned: the shift of a negative integer stays defined
-  v8i bits = (v8i)((v8u)p + (n << 23));
-  bits &= (x >= splat(-125.0f));  // lane masks are all ones or zero
-  return (v8f)bits;
+  return (v8f)((v8u)p + (n << 23));
 }
 
 constexpr float kLog2e = 1.44269504088896341f;
