@@ -165,7 +165,8 @@ void run_bwd(const SelectiveScanBwdParams& p, const torch::Tensor& u) {
 
 torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
                            const torch::Tensor& B, const torch::Tensor& C, const torch::Tensor& D,
-                           const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus, bool last_only) {
+                           const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus, bool last_only,
+                           torch::Tensor* ypre = nullptr) {
   const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
   TORCH_CHECK(!last_only || dims.seqlen >= 1,
               "selective_scan_last: argument 'u' must have at least one time step (L >= 1), got shape ",
@@ -181,6 +182,12 @@ torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, c
   p.out_ptr = out.data_ptr();
   p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1);
   p.out_l_stride = last_only ? 0 : out.stride(2);
+  // For a backward to come (ypre given): the pre-gate y, so the backward's recompute needs no
+  // per-step output reductions. Only the CPU kernels use it, and only a gated full scan needs it.
+  if (ypre && z.defined() && !last_only && u.device().is_cpu()) {
+    *ypre = torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
+    p.ypre_ptr = ypre->data_ptr();
+  }
   run_fwd(p, u);
   return out;
 }
@@ -199,11 +206,14 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     // Optional inputs travel as c10::optional: LibTorch 1.13 rejects undefined Tensor arguments.
     const torch::Tensor D = value_or_undefined(Dopt), z = value_or_undefined(zopt);
     const torch::Tensor delta_bias = value_or_undefined(bias_opt);
-    // The backward recomputes the states from the inputs, so the inputs are all it needs.
-    ctx->save_for_backward({u, delta, A, B, C, D, z, delta_bias});
+    // The backward recomputes the states from the inputs; besides them it keeps only the pre-gate y
+    // (CPU, gated full scans), one value per output.
+    torch::Tensor ypre;
+    torch::Tensor out = forward_impl(u, delta, A, B, C, D, z, delta_bias, softplus, last_only, &ypre);
+    ctx->save_for_backward({u, delta, A, B, C, D, z, delta_bias, ypre});
     ctx->saved_data["softplus"] = softplus;
     ctx->saved_data["last_only"] = last_only;
-    return forward_impl(u, delta, A, B, C, D, z, delta_bias, softplus, last_only);
+    return out;
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grad_outputs) {
@@ -219,6 +229,10 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     SelectiveScanBwdParams p;
     static_cast<SelectiveScanParams&>(p) = fill_params(dims, u, delta, A, B4, C4, D, z, delta_bias, softplus);
     p.last_only = last_only;
+    const torch::Tensor& ypre = s[8];
+    TORCH_INTERNAL_ASSERT(ypre.defined() || last_only || !z.defined() || u.is_cuda(),
+                          "selective_scan: the CPU backward of a gated scan needs the forward's pre-gate y");
+    if (ypre.defined()) p.ypre_ptr = ypre.data_ptr();
     p.dout_ptr = dout.data_ptr();
     p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1);
     p.dout_l_stride = last_only ? 0 : dout.stride(2);

@@ -81,18 +81,21 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
     const RowBuffers<T> rb = rbs.row(i, L);
     const RowInputs<T> r = row_inputs<T>(p, b, d);
     T* out = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
+    T* ypre = p.ypre_ptr ? static_cast<T*>(p.ypre_ptr) + (b * p.dim + d) * L : nullptr;
     load_A_row(p, d, Ad);
 #if defined(MDQN_SCAN_HAVE_ROWS)
     if constexpr (std::is_same_v<T, float>) {
       if (rows_path) {
         rows::with_nv(N, [&](auto nv) {
           if (p.last_only)
-            rows::scan_row<decltype(nv)::value, false, true>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr, ys);
+            rows::scan_row<decltype(nv)::value, false, rows::kLastOutput>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr,
+                                                                          ys);
           else
             rows::scan_row<decltype(nv)::value, false>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr, ys);
         });
         for (int64_t t = p.last_only ? L - 1 : 0; t < L; ++t) {
           T y = ys[t] + r.D * rb.u[t];
+          if (ypre) ypre[t] = y;
           if (r.z) y *= rb.gate[t];
           out[p.last_only ? 0 : t * p.out_l_stride] = y;
         }
@@ -105,6 +108,7 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
       scan_lanes(Ad, Bt + t * N, Ct + t * N, rb.dt[t], rb.dt[t] * rb.u[t], h, hc, N);
       if (p.last_only && t + 1 < L) continue;
       T y = lane_sum(hc, N) + r.D * rb.u[t];
+      if (ypre) ypre[t] = y;
       if (r.z) y *= rb.gate[t];
       out[p.last_only ? 0 : t * p.out_l_stride] = y;
     }
@@ -182,15 +186,18 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
     T* ddelta = static_cast<T*>(p.ddelta_ptr) + b * p.ddelta_batch_stride + d * p.ddelta_d_stride;
     T* dz = p.dz_ptr ? static_cast<T*>(p.dz_ptr) + b * p.dz_batch_stride + d * p.dz_d_stride : nullptr;
     const int64_t du_l = p.du_l_stride, ddelta_l = p.ddelta_l_stride, dz_l = p.dz_l_stride;
+    const T* ypre = p.ypre_ptr ? static_cast<const T*>(p.ypre_ptr) + (b * Dm + d) * L : nullptr;
     load_A_row(p, d, Ad);
 #if defined(MDQN_SCAN_HAVE_ROWS)
     if constexpr (std::is_same_v<T, float>) {
       if (rows_path) {
         rows::with_nv(N, [&](auto nv) {
+          constexpr int NV = decltype(nv)::value;
+          // dz needs the pre-gate y: the last step's is recomputed, a full scan's was saved (ypre).
           if (p.last_only)
-            rows::scan_row<decltype(nv)::value, true, true>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
+            rows::scan_row<NV, true, rows::kLastOutput>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
           else
-            rows::scan_row<decltype(nv)::value, true>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
+            rows::scan_row<NV, true, rows::kNoOutput>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
         });
         for (int64_t t = 0; t < L; ++t) {
           if (p.last_only && t + 1 < L) {
@@ -200,7 +207,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
           }
           const T gt = dout[p.last_only ? 0 : t * p.dout_l_stride];
           if (r.z) {
-            const T y = ys[t] + r.D * rb.u[t];
+            const T y = p.last_only ? ys[t] + r.D * rb.u[t] : ypre[t];
             const T zt = rb.z[t], sz = rb.sz[t];
             dz[t * dz_l] = gt * y * sz * (T(1) + zt * (T(1) - sz));
             dys[t] = gt * rb.gate[t];
@@ -247,8 +254,13 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
       if (r.z) {
         T* hc = t1;
         const T* Cn = Ct + t * N;
-        for (int64_t n = 0; n < N; ++n) hc[n] = ht[n] * Cn[n];
-        const T y = lane_sum(hc, N) + r.D * rb.u[t];
+        T y;
+        if (p.last_only) {
+          for (int64_t n = 0; n < N; ++n) hc[n] = ht[n] * Cn[n];
+          y = lane_sum(hc, N) + r.D * rb.u[t];
+        } else {
+          y = ypre[t];
+        }
         const T zt = rb.z[t], sz = rb.sz[t];
         dz[t * dz_l] = gt * y * sz * (T(1) + zt * (T(1) - sz));
         dys[t] = gt * rb.gate[t];

@@ -56,9 +56,8 @@ inline float hsum(v8f v) {
 // 2^x: round to nearest with the 1.5 * 2^23 trick (which also leaves the integer in the low mantissa
 // bits), a degree-5 fit of 2^r on [-0.5, 0.5] (2.4e-7 relative error evaluated in float32, about
 // 2 ulp, like the natural-exp lane of the generic kernel), and the integer added to the exponent
-// field. Clamped to [-125, 127] so the exponent stays normal: below -125 it returns 2^-125 (about
-// 2.4e-38) instead of 0, a decay no state can tell from 0. Dropping the exact-zero mask freed a
-// register in the N = 32 loop, whose constants and states spilled (perf): forward 2.37 -> 2.26 ms.
+// field. Clamped to [-125, 127] so the exponent stays normal: below -125 it gives 2^-125 (2.4e-38),
+// not 0. Dropping the exact-zero mask freed a register at N = 32 (spills): forward 2.37 -> 2.26 ms.
 inline v8f exp2_v8(v8f x) {
   const v8f magic = splat(12582912.0f);
   const v8f xc = vmin(vmax(x, splat(-125.0f)), splat(127.0f));
@@ -80,8 +79,10 @@ constexpr float kLog2e = 1.44269504088896341f;
 // Forward of one row: h_t = exp(dt_t A) h_{t-1} + dt_t u_t B_t and ys[t] = sum_n h_t C_t (before D
 // and the gate). Bt, Ct are (L, N) tiles; Ad is A's row. With kSave (backward pass 1) it also keeps
 // the decays a_t and states h_t in (L, N) tiles for the reverse pass; ys is then needed for dz.
-// With kLastOnly only ys[L-1] is computed (same bits as the full pass gives there).
-template <int NV, bool kSave, bool kLastOnly = false>
+// kOut picks which ys are computed: every step, only the last (same bits as the full pass gives
+// there), or none (a backward that needs no y, or reads the forward's saved pre-gate y).
+enum Outputs : int { kNoOutput = 0, kLastOutput = 1, kEveryOutput = 2 };
+template <int NV, bool kSave, int kOut = kEveryOutput>
 void scan_row(const float* Ad, const float* Bt, const float* Ct, const float* dt, const float* u, int64_t L,
               float* a, float* hs, float* ys) {
   constexpr int N = 8 * NV;
@@ -102,11 +103,11 @@ void scan_row(const float* Ad, const float* Bt, const float* Ct, const float* dt
         store8(a + t * N + 8 * k, at);
         store8(hs + t * N + 8 * k, h[k]);
       }
-      if constexpr (!kLastOnly) acc = h[k] * load8(Cn + 8 * k) + acc;
+      if constexpr (kOut == kEveryOutput) acc = h[k] * load8(Cn + 8 * k) + acc;
     }
-    if constexpr (!kLastOnly) ys[t] = hsum(acc);
+    if constexpr (kOut == kEveryOutput) ys[t] = hsum(acc);
   }
-  if constexpr (kLastOnly) {
+  if constexpr (kOut == kLastOutput) {
     const float* Cn = Ct + (L - 1) * N;
     v8f acc = splat(0.0f);
     for (int k = 0; k < NV; ++k) acc = h[k] * load8(Cn + 8 * k) + acc;

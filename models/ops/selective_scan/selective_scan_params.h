@@ -36,6 +36,10 @@ struct SelectiveScanParams {
   const void* z_ptr = nullptr;           ///< optional
   const void* delta_bias_ptr = nullptr;  ///< optional
   void* out_ptr = nullptr;
+  /// CPU kernels only (null for CUDA): y before the gate, (batch, dim, seqlen) contiguous. A forward
+  /// that will be differentiated writes it when given; the CPU backward of a gated (z), full
+  /// (not last_only) scan requires it and reads it for dz instead of recomputing every step's <C, h>.
+  void* ypre_ptr = nullptr;
 };
 
 /// Backward: the forward params plus the upstream gradient and the gradient outputs. Gradient
