@@ -39,7 +39,7 @@ int64_t numel_of(const std::vector<int64_t>& shape) {
 /// Argmax action of `net` for one sequence: T * obs floats, oldest first, viewed as (1, T, *obs)
 /// without a copy (moved to `device` when it is not the CPU).
 int64_t greedy_action(models::QNetwork& net, const std::vector<float>& seq, const torch::Device& device) {
-  torch::NoGradGuard no_grad;
+  torch::InferenceMode no_autograd;  // no grad and no version counters: the tensors die here
   std::vector<int64_t> shape{1, net->sequence_length()};
   shape.insert(shape.end(), net->obs_shape().begin(), net->obs_shape().end());
   auto t = torch::from_blob(const_cast<float*>(seq.data()), shape, torch::kFloat32);

@@ -11,6 +11,7 @@
 
 #include "core/allocator.h"
 #include "core/learner.h"
+#include "core/schedules.h"
 #include "core/sequence_window.h"
 #include "envs/registry.h"
 #include "experiments/bench/benchmarks.h"
@@ -79,6 +80,39 @@ BenchRow rate_row(const std::string& name, int repeats, int64_t n, const std::fu
   return {name, median(r), *std::min_element(r.begin(), r.end()), *std::max_element(r.begin(), r.end()), "/s", repeats};
 }
 
+// The actor's bookkeeping per env step with the network and the env left out: the epsilon schedule,
+// the exploration draw, the sequence-window push and the replay add, with an episode boundary every
+// 30 steps (highway's length), as core/trainer.cpp's actor does around them. Microseconds per step.
+BenchRow actor_overhead_row(Setup& s, int repeats) {
+  const core::LinearSchedule epsilon{1.0, 0.05, 10000};
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const std::vector<float> obs = s.env->reset(77);
+  s.buffer->begin_episode(obs);
+  s.window.reset(obs);
+  const int64_t n = 20000;
+  int64_t step = 0, explored = 0;
+  std::vector<double> us;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int64_t i = 0; i < n; ++i, ++step) {
+      explored += unit(rng) < epsilon.at(step);
+      const bool end = step % 30 == 29;
+      s.buffer->add(explored % 5, 0.5, obs, false, end);
+      if (end) {
+        s.buffer->begin_episode(obs);
+        s.window.reset(obs);
+      } else {
+        s.window.push(obs);
+      }
+    }
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / n);
+  }
+  std::sort(us.begin(), us.end());
+  return {"actor: per-step overhead, network and env excluded (target < 20 us)", us[us.size() / 2], us.front(),
+          us.back(), "us", repeats};
+}
+
 }  // namespace
 
 std::vector<BenchReport> bench_train(const BenchOptions& o) {
@@ -93,6 +127,7 @@ std::vector<BenchReport> bench_train(const BenchOptions& o) {
   const int repeats = o.quick ? 3 : std::max(3, o.repeats / 4);
   for (const auto& m : models) {
     auto s = make_setup(env_id, m);
+    if (&m == &models.front()) r.rows.push_back(actor_overhead_row(*s, repeats));
     const int64_t n = o.quick ? 10 : (m == "mamba" || m == "transformer" ? 40 : 100);
     replay::Batch fixed = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
     BenchRow upd = rate_row(m + ": updates/s (fixed batch)", repeats, n, [&] { s->learner->update(fixed); });
