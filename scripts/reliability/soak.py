@@ -13,6 +13,8 @@ cycle through four kinds:
   final       as soon as some run has model.pt but no summary.json yet (final model and summary
               being written), or a summary.json whose checkpoint/ is not removed yet;
   startup     0-300 ms after the start (config.yaml and sweep.yaml writes, process start).
+If the sweep completes before all N kills have landed, that result is checked the same way and the
+killed sweep starts over for the kills still to come.
 Passes when every summary.json and metrics.csv equals the reference byte for byte (wall-clock
 fields masked: `sps` and `wall_seconds`, see sweep_util.py) and no temp or partial file is left.
 Exit status 0 on success, 1 on a mismatch or leftover, 2 on bad usage.
@@ -130,9 +132,20 @@ def main():
         ok, seen, secs = one_session(a, killed, kind, rng, t_ref, a.kills - landed)
         if not ok:
             print(f"soak: try {attempts} ({kind}): the sweep finished before the kill")
-            if not su.run_dirs(killed) or progress(killed, a.steps) >= 1:
-                print(f"soak: the sweep completed after {landed} kills; raise --steps")
-                return 1
+            if su.run_dirs(killed) and progress(killed, a.steps) >= 1:
+                # The sweep outran the kills still to come (a moment is drawn from an estimate of the
+                # remaining work). What it finished was resumed after every kill so far: check it
+                # against the reference now, then start the killed sweep over for the rest.
+                bad = [f"MISMATCH {d}" for d in su.compare_runs(ref, killed)]
+                bad += [f"LEFTOVER {f}" for f in su.leftovers(killed)]
+                for b in bad:
+                    print(f"soak: {b}")
+                if bad:
+                    print(f"soak: FAILED (work folder kept: {work})")
+                    return 1
+                print(f"soak: the sweep completed after {landed} kills, identical to the reference; "
+                      "starting it over for the remaining kills")
+                shutil.rmtree(killed, ignore_errors=True)
             continue
         landed += 1
         seen_counts[seen] = seen_counts.get(seen, 0) + 1
