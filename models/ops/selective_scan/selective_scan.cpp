@@ -168,9 +168,6 @@ torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, c
                            const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus, bool last_only,
                            torch::Tensor* ypre = nullptr) {
   const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
-  TORCH_CHECK(!last_only || dims.seqlen >= 1,
-              "selective_scan_last: argument 'u' must have at least one time step (L >= 1), got shape ",
-              shape_str(u.sizes()));
   // Like mamba-ssm, out takes delta's layout: in the block that is (Bsz, L, D) memory, so the
   // out_proj that follows reads it as a plain matrix with no transposed copy.
   const bool dense = delta.is_non_overlapping_and_dense();
@@ -296,12 +293,13 @@ torch::Tensor selective_scan_last(const torch::Tensor& u, const torch::Tensor& d
                                   const torch::Tensor& B, const torch::Tensor& C,
                                   const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
                                   const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus) {
+  // Any other shape of u is reported by validate(); a last step needs L >= 1 on every device.
+  TORCH_CHECK(!(u.defined() && u.dim() == 3 && u.size(2) == 0),
+              "selective_scan_last: argument 'u' must have at least one time step (L >= 1), got shape ",
+              shape_str(u.sizes()));
   // The CUDA kernels have no last-only mode: there the full scan runs and autograd selects.
-  if (u.defined() && u.is_cuda()) {
-    TORCH_CHECK(u.dim() == 3 && u.size(2) >= 1,
-                "selective_scan_last: argument 'u' must have shape (Bsz, D, L) with L >= 1, got ", shape_str(u.sizes()));
+  if (u.defined() && u.is_cuda())
     return scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus, false).select(2, u.size(2) - 1);
-  }
   return scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus, /*last_only=*/true);
 }
 

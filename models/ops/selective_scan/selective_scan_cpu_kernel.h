@@ -143,6 +143,27 @@ inline void reverse_lanes(const T* __restrict anext, const T* __restrict Ad, con
   }
 }
 
+// dy through the gate and dz for step t of a row. With last_only the steps before the last have no
+// upstream gradient (dy = dz = 0); y_pre(t), the pre-gate output, is asked for only where dz needs it.
+template <typename T, class PreGateY>
+inline void gate_backward_step(const SelectiveScanBwdParams& p, const RowInputs<T>& r, const RowBuffers<T>& rb,
+                               const T* dout, int64_t t, PreGateY&& y_pre, T* dz, int64_t dz_l, T* dys) {
+  if (p.last_only && t + 1 < p.seqlen) {
+    if (r.z) dz[t * dz_l] = T(0);
+    dys[t] = T(0);
+    return;
+  }
+  const T gt = dout[p.last_only ? 0 : t * p.dout_l_stride];
+  if (r.z) {
+    const T y = y_pre(t);
+    const T zt = rb.z[t], sz = rb.sz[t];
+    dz[t * dz_l] = gt * y * sz * (T(1) + zt * (T(1) - sz));
+    dys[t] = gt * rb.gate[t];
+  } else {
+    dys[t] = gt;
+  }
+}
+
 template <typename T>
 void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>& part, std::vector<T>& scratch) {
   const int64_t L = p.seqlen, N = p.dstate, Dm = p.dim;
@@ -199,22 +220,8 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
           else
             rows::scan_row<NV, true, rows::kNoOutput>(Ad, Bt, Ct, rb.dt, rb.u, L, a, hs, ys);
         });
-        for (int64_t t = 0; t < L; ++t) {
-          if (p.last_only && t + 1 < L) {
-            if (r.z) dz[t * dz_l] = T(0);
-            dys[t] = T(0);
-            continue;
-          }
-          const T gt = dout[p.last_only ? 0 : t * p.dout_l_stride];
-          if (r.z) {
-            const T y = p.last_only ? ys[t] + r.D * rb.u[t] : ypre[t];
-            const T zt = rb.z[t], sz = rb.sz[t];
-            dz[t * dz_l] = gt * y * sz * (T(1) + zt * (T(1) - sz));
-            dys[t] = gt * rb.gate[t];
-          } else {
-            dys[t] = gt;
-          }
-        }
+        auto y_pre = [&](int64_t t) { return p.last_only ? ys[t] + r.D * rb.u[t] : ypre[t]; };
+        for (int64_t t = 0; t < L; ++t) gate_backward_step(p, r, rb, dout, t, y_pre, dz, dz_l, dys);
         rows::with_nv(N, [&](auto nv) {
           float* dA_row = part.dA.data() + (b * Dm + d) * N;
           if (p.last_only)
@@ -245,28 +252,13 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
       const T dt = rb.dt[t];
       T* ht = hs + t * N;
       scan_lanes_saving(Ad, Bt + t * N, t > 0 ? ht - N : zeros, dt, dt * rb.u[t], a + t * N, ht, N);
-      if (p.last_only && t + 1 < L) {  // no upstream gradient before the last step
-        if (r.z) dz[t * dz_l] = T(0);
-        dys[t] = T(0);
-        continue;
-      }
-      const T gt = dout[p.last_only ? 0 : t * p.dout_l_stride];
-      if (r.z) {
+      gate_backward_step(p, r, rb, dout, t, [&](int64_t s) {
+        if (!p.last_only) return ypre[s];
         T* hc = t1;
-        const T* Cn = Ct + t * N;
-        T y;
-        if (p.last_only) {
-          for (int64_t n = 0; n < N; ++n) hc[n] = ht[n] * Cn[n];
-          y = lane_sum(hc, N) + r.D * rb.u[t];
-        } else {
-          y = ypre[t];
-        }
-        const T zt = rb.z[t], sz = rb.sz[t];
-        dz[t * dz_l] = gt * y * sz * (T(1) + zt * (T(1) - sz));
-        dys[t] = gt * rb.gate[t];
-      } else {
-        dys[t] = gt;
-      }
+        const T* Cn = Ct + s * N;
+        for (int64_t n = 0; n < N; ++n) hc[n] = ht[n] * Cn[n];
+        return lane_sum(hc, N) + r.D * rb.u[s];
+      }, dz, dz_l, dys);
     }
     // Pass 2, reverse scan of the adjoint: lam[t] = dy[t] C[t] + a[t+1] lam[t+1].
     std::fill(dAacc, dAacc + N, T(0));

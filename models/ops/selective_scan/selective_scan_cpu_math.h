@@ -67,17 +67,20 @@ inline float log1p_lane(float x) {
   return d == 0.0f ? x : log_lane(u) * (x / d);
 }
 // PyTorch's softplus (beta 1, threshold 20) in the overflow-free form max(x, 0) + log1p(exp(-|x|)).
-inline float softplus_lane(float x) {
-  const float v = std::max(x, 0.0f) + log1p_lane(exp_lane(-std::abs(x)));
+// softplus(x) given e = exp(-|x|): softplus_lane and softplus_sigmoid_lane share it, so their
+// softplus values have the same bits.
+inline float softplus_from_exp(float x, float e) {
+  const float v = std::max(x, 0.0f) + log1p_lane(e);
   return x > 20.0f ? x : v;
 }
+inline float softplus_lane(float x) { return softplus_from_exp(x, exp_lane(-std::abs(x))); }
 inline float sigmoid_lane(float x) { return 1.0f / (1.0f + exp_lane(-x)); }
-// softplus(x) as softplus_lane (the same bits) and sigmoid(x), its derivative, from one shared
-// exp(-|x|): the backward needs both for every step. 1 above the identity threshold 20.
+// softplus(x) as softplus_lane and sigmoid(x), its derivative, from one shared exp(-|x|): the
+// backward needs both for every step. The sigmoid is 1 above the identity threshold 20.
 inline void softplus_sigmoid_lane(float x, float& sp, float& sg) {
   const float e = exp_lane(-std::abs(x));
   const float s = 1.0f / (1.0f + e);
-  sp = x > 20.0f ? x : std::max(x, 0.0f) + log1p_lane(e);
+  sp = softplus_from_exp(x, e);
   sg = x > 20.0f ? 1.0f : (x >= 0.0f ? s : e * s);
 }
 
