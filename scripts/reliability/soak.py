@@ -96,6 +96,17 @@ def one_session(a, out, kind, rng, t_ref, remaining_kills):
     return landed, seen, time.time() - t0
 
 
+def matches_reference(ref, killed, work):
+    """Prints each mismatch with the reference and each temp or partial file left; True if none."""
+    bad = [f"MISMATCH {d}" for d in su.compare_runs(ref, killed)]
+    bad += [f"LEFTOVER {f}" for f in su.leftovers(killed)]
+    for b in bad:
+        print(f"soak: {b}")
+    if bad:
+        print(f"soak: FAILED (work folder kept: {work})")
+    return not bad
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("binary")
@@ -136,12 +147,7 @@ def main():
                 # The sweep outran the kills still to come (a moment is drawn from an estimate of the
                 # remaining work). What it finished was resumed after every kill so far: check it
                 # against the reference now, then start the killed sweep over for the rest.
-                bad = [f"MISMATCH {d}" for d in su.compare_runs(ref, killed)]
-                bad += [f"LEFTOVER {f}" for f in su.leftovers(killed)]
-                for b in bad:
-                    print(f"soak: {b}")
-                if bad:
-                    print(f"soak: FAILED (work folder kept: {work})")
+                if not matches_reference(ref, killed, work):
                     return 1
                 print(f"soak: the sweep completed after {landed} kills, identical to the reference; "
                       "starting it over for the remaining kills")
@@ -155,17 +161,10 @@ def main():
     su.run_sweep(a.binary, a.sweep, killed, a.jobs)
     print(f"soak: final resume to completion took {time.time() - t1:.1f} s")
 
-    diffs = su.compare_runs(ref, killed)
-    left = su.leftovers(killed)
     print(f"soak: {landed} kills landed ({attempts} starts); moments: " +
           ", ".join(f"{k} {v}" for k, v in sorted(seen_counts.items())))
-    for d in diffs:
-        print(f"soak: MISMATCH {d}")
-    for f in left:
-        print(f"soak: LEFTOVER {f}")
     n = len(su.run_dirs(ref))
-    if diffs or left:
-        print(f"soak: FAILED (work folder kept: {work})")
+    if not matches_reference(ref, killed, work):
         return 1
     print(f"soak: passed: {n} runs, summary.json and metrics.csv identical to the uninterrupted sweep, "
           "no temp or partial files")
