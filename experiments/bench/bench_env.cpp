@@ -70,8 +70,7 @@ Rates measure(envs::Env& env, int samples, double seconds_per_sample) {
 }
 
 BenchRow rate_row(const std::string& name, const std::vector<double>& v) {
-  return {name, median(v), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()), "steps/s",
-          static_cast<int>(v.size())};
+  return summary_row(name, v, "steps/s");
 }
 
 // The repository root: $MDQN_ROOT, else the first parent of the working directory or of the

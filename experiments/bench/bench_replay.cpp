@@ -45,12 +45,7 @@ std::vector<BenchRow> time_us(const std::string& name, int reps, int64_t calls, 
                    static_cast<double>(calls));
   }
   auto row = [&](const std::string& label, const std::vector<double>& v) {
-    return BenchRow{name + " [" + label + "]",
-                    median(v),
-                    *std::min_element(v.begin(), v.end()),
-                    *std::max_element(v.begin(), v.end()),
-                    "us",
-                    reps};
+    return summary_row(name + " [" + label + "]", v, "us");
   };
   return {row("wall", wall), row("thread CPU", cpu)};
 }

@@ -28,9 +28,12 @@ BenchRow time_ms(const std::string& name, int repeats, int warmup, const std::fu
     fn();
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  BenchRow row{name, median(ms), *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()),
-               "ms", repeats};
-  return row;
+  return summary_row(name, ms, "ms");
+}
+
+BenchRow summary_row(const std::string& name, const std::vector<double>& samples, const std::string& unit) {
+  return {name, median(samples), *std::min_element(samples.begin(), samples.end()),
+          *std::max_element(samples.begin(), samples.end()), unit, static_cast<int>(samples.size())};
 }
 
 void print_report(const BenchReport& r) {

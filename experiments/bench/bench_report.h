@@ -47,6 +47,8 @@ BenchRow time_ms(const std::string& name, int repeats, int warmup, const std::fu
 
 /// Median of a sample (copies and sorts).
 double median(std::vector<double> v);
+/// A row from a non-empty sample: its median, min and max, and its size as the repeat count.
+BenchRow summary_row(const std::string& name, const std::vector<double>& samples, const std::string& unit);
 
 void print_report(const BenchReport& r);
 /// JSON: {"benchmarks": [{"title", "notes", "rows", "ratios"}...]}; written atomically.

@@ -58,11 +58,7 @@ struct Samples {
   }
   // The wall-clock row and the CPU-time row of these samples.
   std::pair<BenchRow, BenchRow> rows(const std::string& name) {
-    auto row = [&](const std::string& n, std::vector<double>& v, const char* unit) {
-      return BenchRow{n, median(v), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()),
-                      unit, static_cast<int>(v.size())};
-    };
-    return {row(name, wall, "ms"), row(name + " [cpu]", cpu, "ms cpu")};
+    return {summary_row(name, wall, "ms"), summary_row(name + " [cpu]", cpu, "ms cpu")};
   }
 };
 

@@ -45,9 +45,7 @@ BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::f
     torch::cuda::synchronize();
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / inner);
   }
-  BenchRow row{name, median(ms), *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()),
-               "ms", repeats};
-  return row;
+  return summary_row(name, ms, "ms");
 }
 
 struct Inputs {

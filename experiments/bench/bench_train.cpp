@@ -77,7 +77,7 @@ BenchRow rate_row(const std::string& name, int repeats, int64_t n, const std::fu
   for (int i = 0; i < 5; ++i) fn();
   std::vector<double> r;
   for (int i = 0; i < repeats; ++i) r.push_back(rate(n, fn));
-  return {name, median(r), *std::min_element(r.begin(), r.end()), *std::max_element(r.begin(), r.end()), "/s", repeats};
+  return summary_row(name, r, "/s");
 }
 
 // The actor's bookkeeping per env step with the network and the env left out: the epsilon schedule,
@@ -108,9 +108,7 @@ BenchRow actor_overhead_row(Setup& s, int repeats) {
     }
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / n);
   }
-  std::sort(us.begin(), us.end());
-  return {"actor: per-step overhead, network and env excluded (target < 20 us)", us[us.size() / 2], us.front(),
-          us.back(), "us", repeats};
+  return summary_row("actor: per-step overhead, network and env excluded (target < 20 us)", us, "us");
 }
 
 }  // namespace
@@ -174,12 +172,8 @@ std::vector<BenchReport> bench_train(const BenchOptions& o) {
         if (t > 0) theirs.push_back(t);
       }
       if (py.ok() && !theirs.empty()) {
-        auto row = [&](const std::string& name, const std::vector<double>& v) {
-          return BenchRow{name, median(v), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()),
-                          "/s", static_cast<int>(v.size())};
-        };
-        const BenchRow a = row(m + ": mdqn updates/s, rounds alternating with Python", ours);
-        const BenchRow b = row(m + ": Python reference updates/s", theirs);
+        const BenchRow a = summary_row(m + ": mdqn updates/s, rounds alternating with Python", ours, "/s");
+        const BenchRow b = summary_row(m + ": Python reference updates/s", theirs, "/s");
         r.rows.push_back(a);
         r.rows.push_back(b);
         const double target = m == "mamba" ? 5.0 : 3.0;
