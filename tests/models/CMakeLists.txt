@@ -8,5 +8,5 @@ mdqn_add_test_binary(mdqn_models_tests mdqn::models SOURCES
 )
 # [cuda] cases: the CUDA kernels against the CPU op; they WARN and return on a machine without a GPU.
 if(MDQN_HAS_CUDA_OPS)
-  target_sources(mdqn_models_tests PRIVATE selective_scan_cuda_test.cpp)
+  target_sources(mdqn_models_tests PRIVATE selective_scan_cuda_test.cpp mamba_block_cuda_test.cpp)
 endif()
