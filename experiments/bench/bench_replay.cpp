@@ -139,8 +139,8 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
   r.rows.push_back({"N x obs_bytes", once * mb, once * mb, once * mb, "MiB", 1});
   r.rows.push_back({"naive two-copies scheme (2 T obs per transition)", naive * mb, naive * mb, naive * mb, "MiB", 1});
   if (!c.frames) {
-    r.ratios.push_back({"cycle us (wall)", cycle_rows[0].median, "< 50", cycle_rows[0].median < 50.0});
-    r.ratios.push_back({"cycle us (thread CPU)", cycle_rows[1].median, "< 50", cycle_rows[1].median < 50.0});
+    r.ratios.push_back({"cycle (wall)", cycle_rows[0].median, "< 50 us", cycle_rows[0].median < 50.0, " us"});
+    r.ratios.push_back({"cycle (thread CPU)", cycle_rows[1].median, "< 50 us", cycle_rows[1].median < 50.0, " us"});
   }
   r.ratios.push_back({"resident / (N x obs_bytes)", resident / once, "<= 1.1", resident / once <= 1.1});
   r.ratios.push_back({"naive / resident", naive / resident, "", true});

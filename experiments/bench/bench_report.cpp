@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -51,7 +52,8 @@ void print_report(const BenchReport& r) {
   }
   for (const auto& q : r.ratios) {
     std::cout << "  " << std::left << std::setw(static_cast<int>(w)) << q.name << "  " << std::right << std::setw(12)
-              << std::setprecision(2) << q.value << "x";
+              // Three decimals below 10, so 1.103 against "<= 1.1" does not print as 1.10.
+              << std::setprecision(std::abs(q.value) < 10 ? 3 : 2) << q.value << q.unit;
     if (!q.target.empty()) std::cout << "   target " << q.target << (q.met ? "  [met]" : "  [NOT met]");
     std::cout << "\n";
   }
@@ -93,7 +95,7 @@ void write_json(const std::vector<BenchReport>& reports, const std::string& path
     for (size_t j = 0; j < r.ratios.size(); ++j) {
       const auto& q = r.ratios[j];
       os << (j ? ", " : "") << "{\"name\": " << esc(q.name) << ", \"value\": " << num(q.value)
-         << ", \"target\": " << esc(q.target) << ", \"met\": " << (q.met ? "true" : "false") << "}";
+         << ", \"unit\": " << esc(q.unit) << ", \"target\": " << esc(q.target) << ", \"met\": " << (q.met ? "true" : "false") << "}";
     }
     os << "]}";
   }

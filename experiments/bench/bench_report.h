@@ -23,6 +23,7 @@ struct BenchRatio {
   double value = 0;
   std::string target;    ///< "> 20x", or "" when there is none
   bool met = true;
+  std::string unit = "x";  ///< printed after the value: "x" for ratios, " us" for a time against a target
 };
 
 struct BenchReport {
