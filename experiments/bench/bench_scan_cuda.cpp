@@ -131,6 +131,16 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
         }));
       }
       unsetenv("MDQN_SCAN_CK_VARIANT");
+      setenv("MDQN_SCAN_FWD", "rows", 1);  // one thread per row (selective_scan_rows.cuh)
+      for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states
+        setenv("MDQN_SCAN_RW_POLY", poly, 1);
+        r.rows.push_back(time_cuda(std::string("rows-kernel poly ") + poly + " fwd " + s.label(), reps, inner, [&] {
+          torch::NoGradGuard ng;
+          call(mdqn::ops::selective_scan, nog);
+        }));
+      }
+      unsetenv("MDQN_SCAN_RW_POLY");
+      unsetenv("MDQN_SCAN_FWD");
     }
     r.rows.push_back(fused_fb);
     r.rows.push_back(ref_f);
@@ -167,6 +177,20 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     for (const char* k : {"seq", "chunked"}) {
       setenv("MDQN_SCAN_FWD", k, 1);
       r.rows.push_back(time_cuda(std::string("threshold sweep: ") + k + " fwd " + s.label(), reps, 20, [&] {
+        torch::NoGradGuard ng;
+        call(mdqn::ops::selective_scan, nog);
+      }));
+    }
+    unsetenv("MDQN_SCAN_FWD");
+  }
+  // Where the rows kernel overtakes the chunked one as rows (batch * dim) grow, L = 1024, N = 16
+  // (selective_scan_cuda.h, kRowsFwdMinRowsPerSm).
+  for (int64_t D : {128, 256, 512, 1024, 2048}) {
+    const ScanShape s{16, D, 1024, 16};
+    Inputs nog = make(s, false);
+    for (const char* k : {"chunked", "rows"}) {
+      setenv("MDQN_SCAN_FWD", k, 1);
+      r.rows.push_back(time_cuda(std::string("width sweep: ") + k + " fwd " + s.label(), reps, 20, [&] {
         torch::NoGradGuard ng;
         call(mdqn::ops::selective_scan, nog);
       }));

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "models/ops/selective_scan.h"
+#include "models/ops/selective_scan/selective_scan_cuda.h"
 #include "tests/models/tensor_checks.h"
 
 namespace {
@@ -247,37 +248,47 @@ struct ForceFwdKernel {
   ~ForceFwdKernel() { unsetenv("MDQN_SCAN_FWD"); }
 };
 
-// Runs fn once per mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT 0, 1, 2; CkCfg0..2).
+// Runs fn once per long-sequence forward: each mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT
+// 0, 1, 2; CkCfg0..2) and the rows kernel (selective_scan_rows.cuh) with and without its FMA-pipe
+// exp2, each forced through MDQN_SCAN_FWD.
 template <typename F>
-void for_each_variant(F&& fn) {
+void for_each_long_fwd(F&& fn) {
   for (const char* v : {"0", "1", "2"}) {
     INFO("chunked variant " << v);
+    const ForceFwdKernel force("chunked");
     setenv("MDQN_SCAN_CK_VARIANT", v, 1);
     fn();
   }
   unsetenv("MDQN_SCAN_CK_VARIANT");
+  const ForceFwdKernel force("rows");
+  for (const char* poly : {"0", "1"}) {  // all decays on the SFU; some on the FMA-pipe exp2
+    INFO("rows kernel, MDQN_SCAN_RW_POLY=" << poly);
+    setenv("MDQN_SCAN_RW_POLY", poly, 1);
+    fn();
+  }
+  unsetenv("MDQN_SCAN_RW_POLY");
 }
 }  // namespace
 
-TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CPU op at its boundaries, forced at "
-          "every length", "[models][selective_scan][cuda]") {
+TEST_CASE("selective_scan cuda: the chunked long-sequence forward and the rows forward match the CPU op at their "
+          "boundaries, forced at every length", "[models][selective_scan][cuda]") {
   if (!have_cuda()) return;
-  const ForceFwdKernel force("chunked");
   uint64_t seed = 1000;
   SECTION("lengths around its 64-step scans, 128-step tiles and 2048") {
-    // D = 70: a block holds 64 channels, so the second block of each group is ragged.
+    // D = 70: a block holds 64 channels (both kernels), so the second block of each group is ragged;
+    // N 5 and 16 run the rows kernel's 8- and 16-state instances.
     for (int64_t L : {1, 5, 63, 64, 65, 127, 128, 129, 255, 256, 257, 2047, 2048, 2049, 4097}) {
       Shape s;
       s.Dm = 70, s.L = L, s.N = L % 2 ? 5 : 16, s.G = L % 3 ? 1 : 2;
-      for_each_variant([&] { check_against_cpu(s, seed++); });
+      for_each_long_fwd([&] { check_against_cpu(s, seed++); });
     }
   }
-  SECTION("every combination of D, z, delta_bias and softplus; N 1 and 16") {
+  SECTION("every combination of D, z, delta_bias and softplus; N 1 and 16 (the rows kernel's 4 and 16)") {
     for (int mask = 0; mask < 16; ++mask) {
       Shape s;
       s.L = 300, s.N = mask % 2 ? 1 : 16, s.Dm = 8;
       s.has_D = mask & 1, s.has_z = mask & 2, s.has_bias = mask & 4, s.softplus = mask & 8;
-      for_each_variant([&] { check_against_cpu(s, seed++); });
+      for_each_long_fwd([&] { check_against_cpu(s, seed++); });
     }
   }
   SECTION("strided inputs and edge values") {
@@ -286,26 +297,43 @@ TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CP
     auto in = make_inputs(s, 1100);
     for (int i : {0, 1, 6}) in[i] = in[i].transpose(0, 1).contiguous().transpose(0, 1);
     for (int i : {3, 4}) in[i] = torch::cat({in[i], in[i]}, -1).narrow(-1, 1, s.L);  // no 16-byte loads
-    for_each_variant([&] { check_against_cpu(s, 1100, 1.0, &in); });
+    for_each_long_fwd([&] { check_against_cpu(s, 1100, 1.0, &in); });
     auto big = make_inputs(s, 1101);
     big[1] = big[1] + 25.0, big[2] = big[2] * 0.01;  // softplus identity branch
     // dt ~ 25 over 301 steps makes dA a sum of large terms with cancellation; the (unchanged)
     // backward kernel's float32 dA lands 0.25% off the float64 one there (seen on H100), so this
     // case widens the tolerances; out, the chunked forward's own output, meets them at scale 1.
-    for_each_variant([&] { check_against_cpu(s, 1101, 4.0, &big); });
+    for_each_long_fwd([&] { check_against_cpu(s, 1101, 4.0, &big); });
     auto neg = make_inputs(s, 1102);
     neg[1] = neg[1] - 30.0;  // softplus series branch, decay -> 1
-    for_each_variant([&] { check_against_cpu(s, 1102, 1.0, &neg); });
+    for_each_long_fwd([&] { check_against_cpu(s, 1102, 1.0, &neg); });
     auto mid = make_inputs(s, 1103);
     mid[1] = mid[1] * 8.0 - 7.0;  // both sides of the series' -5 switch
-    for_each_variant([&] { check_against_cpu(s, 1103, 1.0, &mid); });
+    for_each_long_fwd([&] { check_against_cpu(s, 1103, 1.0, &mid); });
     auto under = make_inputs(s, 1104);
     under[2] = under[2] * 400.0 - 100.0;  // decay underflows to 0
-    for_each_variant([&] { check_against_cpu(s, 1104, 1.0, &under); });
+    for_each_long_fwd([&] { check_against_cpu(s, 1104, 1.0, &under); });
   }
 }
 
-TEST_CASE("selective_scan cuda: the chunked and sequential forwards agree on the large-shape pattern",
+TEST_CASE("selective_scan cuda: the forward kernel chosen by shape", "[models][selective_scan][cuda]") {
+  using mdqn::ops::cuda::FwdKernel;
+  using mdqn::ops::cuda::fwd_kernel_for;
+  mdqn::ops::SelectiveScanParams p;
+  p.batch = 16, p.dim = 2048, p.seqlen = 4096, p.dstate = 16;
+  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kRows);  // 32768 rows: ~2 warps per SM sub-partition
+  p.batch = 4, p.dim = 256;
+  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kChunked);  // 1024 rows would leave most SMs idle
+  p.seqlen = 8;
+  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kSequential);  // the RL regime
+  p.batch = 16, p.dim = 2048, p.seqlen = 4096, p.dstate = 32;
+  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kSequential);  // N > 16: only the sequential kernel
+  p.dstate = 16;
+  const ForceFwdKernel force("chunked");
+  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kChunked);
+}
+
+TEST_CASE("selective_scan cuda: the chunked, rows and sequential forwards agree on the large-shape pattern",
           "[models][selective_scan][cuda]") {
   if (!have_cuda()) return;
   // Wide enough for many blocks per batch row, long enough for many tiles; a CPU float64 reference
@@ -323,8 +351,7 @@ TEST_CASE("selective_scan cuda: the chunked and sequential forwards agree on the
     const ForceFwdKernel f("seq");
     seq = call();
   }
-  const ForceFwdKernel f("chunked");
-  for_each_variant([&] { CHECK(mismatch(call().to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == ""); });
+  for_each_long_fwd([&] { CHECK(mismatch(call().to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == ""); });
 }
 
 TEST_CASE("selective_scan_last cuda: the last column of the CUDA scan, and its gradients, against the CPU op",

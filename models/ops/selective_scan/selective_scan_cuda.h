@@ -63,16 +63,28 @@ struct ScanBwdWorkspace {
   float* ddelta_bias_part = nullptr;  ///< (batch, dim); used when p.ddelta_bias_ptr is set
 };
 
-/// Shortest sequence the forward runs on the time-parallel chunked kernel (N <= 16); shorter ones,
-/// the RL regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
+/// Shortest sequence the forward runs on the chunked or rows kernel (N <= 16); shorter ones, the RL
+/// regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
 constexpr int64_t kChunkedFwdMinLen = 32;
 /// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..2); the
 /// environment variable MDQN_SCAN_CK_VARIANT=0|1|2 overrides it (benchmark and tests).
 constexpr int kChunkedFwdVariant = 0;
 int chunked_fwd_variant();
 
-/// Whether launch_fwd_f32 takes the chunked kernel for `p` (MDQN_SCAN_FWD=seq|chunked forces one).
-bool use_chunked_fwd(const SelectiveScanParams& p);
+/// The three forward kernels: the per-row sequential one (short sequences, any N), the time-parallel
+/// chunked one (long sequences, N <= 16) and the one-thread-per-row one (long sequences, N <= 16,
+/// enough rows to fill the GPU: selective_scan_rows.cuh).
+enum class FwdKernel { kSequential, kChunked, kRows };
+/// Rows (batch * dim) per SM from which long sequences take the rows kernel: one warp per SM
+/// sub-partition. Fewer rows leave SMs idle, and the chunked kernel's 8 lanes per row win.
+constexpr int64_t kRowsFwdMinRowsPerSm = 128;
+/// Whether the rows kernel computes some decays with its FMA-pipe exp2 (3 of 16 states, 2 of 8) to
+/// share the load with the SFU; MDQN_SCAN_RW_POLY=0|1 overrides it (benchmark and tests).
+constexpr int kRowsFwdPoly = 0;
+int rows_fwd_poly_states();
+/// The kernel launch_fwd_f32 takes for `p` on a GPU of `sm_count` SMs; MDQN_SCAN_FWD=seq|chunked|rows
+/// forces one (tests, benchmark) where its limits allow.
+FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count);
 
 /// Launches the forward on `stream`. Every pointer is float32 device memory. Throws
 /// std::runtime_error naming the CUDA error if a launch fails.

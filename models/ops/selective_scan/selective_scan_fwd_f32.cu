@@ -1,23 +1,27 @@
-// Forward launcher of the float32 selective scan. Two kernels (spec §5.9): short sequences (the RL
-// regime) run the per-row sequential kernel of selective_scan_kernel.cuh; long ones the time-parallel
-// chunked kernel of selective_scan_chunked.cuh, which needs N <= 16.
+// Forward launcher of the float32 selective scan. Three kernels (spec §5.9): short sequences (the RL
+// regime) run the per-row sequential kernel of selective_scan_kernel.cuh; long ones with N <= 16 the
+// one-thread-per-row kernel of selective_scan_rows.cuh when there are rows enough to fill the GPU,
+// else the time-parallel chunked kernel of selective_scan_chunked.cuh.
 #include <cstdlib>
 #include <cstring>
 
 #include "models/ops/selective_scan/selective_scan_chunked.cuh"
 #include "models/ops/selective_scan/selective_scan_launch.cuh"
+#include "models/ops/selective_scan/selective_scan_rows.cuh"
 
 namespace mdqn::ops::cuda {
 
-bool use_chunked_fwd(const SelectiveScanParams& p) {
-  if (p.dstate > detail::kCkNMax || p.batch > 65535) return false;
-  // MDQN_SCAN_FWD=seq|chunked forces a kernel: the benchmark's threshold sweep and the tests that
-  // run the chunked kernel at short lengths use it. Read per call (a getenv is far below a launch).
+FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count) {
+  if (p.dstate > detail::kCkNMax || p.batch > 65535) return FwdKernel::kSequential;
+  // MDQN_SCAN_FWD=seq|chunked|rows forces a kernel: the benchmark's kernel comparisons and the tests
+  // that run every kernel at every length use it. Read per call (a getenv is far below a launch).
   if (const char* f = std::getenv("MDQN_SCAN_FWD"); f && *f) {
-    if (std::strcmp(f, "chunked") == 0) return true;
-    if (std::strcmp(f, "seq") == 0) return false;
+    if (std::strcmp(f, "chunked") == 0) return FwdKernel::kChunked;
+    if (std::strcmp(f, "rows") == 0) return FwdKernel::kRows;
+    if (std::strcmp(f, "seq") == 0) return FwdKernel::kSequential;
   }
-  return p.seqlen >= kChunkedFwdMinLen;
+  if (p.seqlen < kChunkedFwdMinLen) return FwdKernel::kSequential;
+  return p.batch * p.dim >= kRowsFwdMinRowsPerSm * sm_count ? FwdKernel::kRows : FwdKernel::kChunked;
 }
 
 namespace {
@@ -37,6 +41,25 @@ void launch_chunked(const SelectiveScanParams& p, int vec, CUstream_st* stream) 
   detail::scan_fwd_chunked_kernel<Cfg><<<grid, Cfg::kThreads, 0, stream>>>(p, vec, tiles);
 }
 
+template <int kN, int kPoly>
+void launch_rows(const SelectiveScanParams& p, int vec, CUstream_st* stream) {
+  const int64_t tiles = (p.dim_per_group + detail::kRwThreads - 1) / detail::kRwThreads;
+  const dim3 grid(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch));
+  detail::scan_fwd_rows_kernel<kN, kPoly><<<grid, detail::kRwThreads, 0, stream>>>(p, vec, tiles);
+}
+
+// The current device's SM count, asked once per device.
+int current_sm_count() {
+  static int cached[64] = {};
+  int dev = 0;
+  if (cudaGetDevice(&dev) != cudaSuccess || dev < 0 || dev >= 64) return 132;
+  if (cached[dev] == 0) {
+    int n = 0;
+    cached[dev] = cudaDeviceGetAttribute(&n, cudaDevAttrMultiProcessorCount, dev) == cudaSuccess && n > 0 ? n : 132;
+  }
+  return cached[dev];
+}
+
 }  // namespace
 
 int chunked_fwd_variant() {
@@ -44,10 +67,25 @@ int chunked_fwd_variant() {
   return kChunkedFwdVariant;
 }
 
+int rows_fwd_poly_states() {
+  if (const char* v = std::getenv("MDQN_SCAN_RW_POLY"); v && *v >= '0' && *v <= '1' && !v[1]) return *v - '0';
+  return kRowsFwdPoly;
+}
+
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
   if (p.batch * p.dim == 0 || p.seqlen == 0) return;
   int vec = detail::vec_mask(p);
-  if (use_chunked_fwd(p)) {
+  const FwdKernel kernel = fwd_kernel_for(p, current_sm_count());
+  if (kernel == FwdKernel::kRows) {
+    if (detail::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride)) vec |= detail::kVecOut;
+    const bool poly = rows_fwd_poly_states() > 0;
+    if (p.dstate <= 4) launch_rows<4, 0>(p, vec, stream);
+    else if (p.dstate <= 8) poly ? launch_rows<8, 2>(p, vec, stream) : launch_rows<8, 0>(p, vec, stream);
+    else poly ? launch_rows<16, 3>(p, vec, stream) : launch_rows<16, 0>(p, vec, stream);
+    detail::check_launch("scan_fwd_rows_kernel");
+    return;
+  }
+  if (kernel == FwdKernel::kChunked) {
     if (detail::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride)) vec |= detail::kVecOut;
     switch (chunked_fwd_variant()) {
       case 1: launch_chunked<detail::CkCfg1>(p, vec, stream); break;
