@@ -99,9 +99,10 @@ if has pong && [[ -x "$build/mdqn" ]]; then
   # run stopped by the time box still leaves its curve.
   # The run lives under the build folder, which a warm machine keeps between calls: with
   # MDQN_PONG_RESUME=1 a later call continues from the last checkpoint (networks, optimizer, replay)
-  # instead of starting over. Without MDQN_PONG_SECONDS the stage gets what is left of a 570 s call.
+  # instead of starting over. Without MDQN_PONG_SECONDS the stage gets what is left of a call of
+  # MDQN_CALL_SECONDS (default 570: a 600 s call less the time to copy the logs back).
   pong_runs="$build/pong-runs"
-  pong_seconds="${MDQN_PONG_SECONDS:-$((570 - SECONDS))}"
+  pong_seconds="${MDQN_PONG_SECONDS:-$((${MDQN_CALL_SECONDS:-570} - SECONDS))}"
   fresh_flag=--fresh; [[ "${MDQN_PONG_RESUME:-0}" == 1 ]] && fresh_flag=
   echo "pong: ${pong_seconds}s, resume=${MDQN_PONG_RESUME:-0}"
   box "$pong_seconds" "$build/mdqn" train experiments/configs/pong.yaml --set run.device=cuda \
