@@ -52,12 +52,15 @@ if has probe; then  # for the Pong stage: embeddable CPython, pybind11, OpenCV C
   python3 -m pybind11 --cmakedir 2>&1; python3 -c 'import cv2, numpy; print("cv2", cv2.__version__, "numpy", numpy.__version__)' 2>&1
   ls /usr/include/opencv4 /usr/lib/x86_64-linux-gnu/libopencv_core* 2>&1 | head -3; grep PRETTY /etc/os-release
 fi
-if has tests || has sanitize; then
+if has tests && has bench; then  # one build of both: the library's objects are shared
+  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn >"$out/build_tests.log" 2>&1 ||
+    { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
+elif has tests || has sanitize; then
   box 300 ninja -C "$build" -j 16 mdqn_models_tests >"$out/build_tests.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
 fi
 if has tests; then
-  box 240 "$build/tests/models/mdqn_models_tests" "[cuda]" --durations yes >"$out/tests_cuda.log" 2>&1
+  box "${MDQN_TESTS_SECONDS:-240}" "$build/tests/models/mdqn_models_tests" "[cuda]" --durations yes >"$out/tests_cuda.log" 2>&1
   echo "[cuda] tests rc=$?"
   grep -vE "^[0-9.]+ s: " "$out/tests_cuda.log" | tail -40
 fi
@@ -80,7 +83,7 @@ if has bench || has train || has pong; then
     { grep -E "error|FAILED" "$out/build_mdqn.log" | head -30; }
 fi
 if has bench && [[ -x "$build/mdqn" ]]; then
-  box 240 "$build/mdqn" bench scan --device cuda --repeats 20 >"$out/bench.log" 2>&1
+  box "${MDQN_BENCH_SECONDS:-240}" "$build/mdqn" bench scan --device cuda --repeats 20 >"$out/bench.log" 2>&1
   echo "bench rc=$?"
   cat "$out/bench.log"
 fi
