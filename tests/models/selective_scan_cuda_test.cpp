@@ -321,7 +321,8 @@ TEST_CASE("selective_scan cuda: the forward kernel chosen by shape", "[models][s
   using mdqn::ops::cuda::fwd_kernel_for;
   mdqn::ops::SelectiveScanParams p;
   p.batch = 16, p.dim = 2048, p.seqlen = 4096, p.dstate = 16;
-  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kRows);  // 32768 rows: ~2 warps per SM sub-partition
+  // 32768 rows: ~2 warps per SM sub-partition (the rows kernel, once enabled by default)
+  CHECK(fwd_kernel_for(p, 132) == (mdqn::ops::cuda::kRowsFwdByDefault ? FwdKernel::kRows : FwdKernel::kChunked));
   p.batch = 4, p.dim = 256;
   CHECK(fwd_kernel_for(p, 132) == FwdKernel::kChunked);  // 1024 rows would leave most SMs idle
   p.seqlen = 8;

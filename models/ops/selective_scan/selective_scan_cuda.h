@@ -78,6 +78,10 @@ enum class FwdKernel { kSequential, kChunked, kRows };
 /// Rows (batch * dim) per SM from which long sequences take the rows kernel: one warp per SM
 /// sub-partition. Fewer rows leave SMs idle, and the chunked kernel's 8 lanes per row win.
 constexpr int64_t kRowsFwdMinRowsPerSm = 128;
+/// Whether the shape rule above may pick the rows kernel. Off until its [cuda] tests and benchmark
+/// have run on a GPU (written 2026-12-18, when none could be started): until then it runs only
+/// when forced with MDQN_SCAN_FWD=rows, and long sequences keep the tested chunked kernel.
+constexpr bool kRowsFwdByDefault = false;
 /// Whether the rows kernel computes some decays with its FMA-pipe exp2 (3 of 16 states, 2 of 8) to
 /// share the load with the SFU; MDQN_SCAN_RW_POLY=0|1 overrides it (benchmark and tests).
 constexpr int kRowsFwdPoly = 0;

@@ -1,7 +1,7 @@
 // Forward launcher of the float32 selective scan. Three kernels (spec §5.9): short sequences (the RL
 // regime) run the per-row sequential kernel of selective_scan_kernel.cuh; long ones with N <= 16 the
-// one-thread-per-row kernel of selective_scan_rows.cuh when there are rows enough to fill the GPU,
-// else the time-parallel chunked kernel of selective_scan_chunked.cuh.
+// one-thread-per-row kernel of selective_scan_rows.cuh when there are rows enough to fill the GPU
+// (once kRowsFwdByDefault is on), else the time-parallel chunked kernel of selective_scan_chunked.cuh.
 #include <cstdlib>
 #include <cstring>
 
@@ -21,7 +21,8 @@ FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count) {
     if (std::strcmp(f, "seq") == 0) return FwdKernel::kSequential;
   }
   if (p.seqlen < kChunkedFwdMinLen) return FwdKernel::kSequential;
-  return p.batch * p.dim >= kRowsFwdMinRowsPerSm * sm_count ? FwdKernel::kRows : FwdKernel::kChunked;
+  const bool wide = p.batch * p.dim >= kRowsFwdMinRowsPerSm * sm_count;
+  return kRowsFwdByDefault && wide ? FwdKernel::kRows : FwdKernel::kChunked;
 }
 
 namespace {
