@@ -6,6 +6,8 @@
 # Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe] [pong]
 #   (default: the first four; probe prints what an ALE/Pong build there would need; pong trains
 #   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below)
+# Time boxes for short leases: MDQN_TESTS_SECONDS, MDQN_BENCH_SECONDS (240 each), MDQN_CALL_SECONDS
+# (570: what the Pong stage fills up to), MDQN_PONG_SECONDS (the Pong stage's own box).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
