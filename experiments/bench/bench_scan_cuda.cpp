@@ -169,34 +169,24 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
                           bw_f / 4.8 >= 0.6});
     }
   }
-  // Where the chunked (time-parallel) forward overtakes the sequential one: both forced through
-  // MDQN_SCAN_FWD at a mid-size width, N = 16 (selective_scan_cuda.h, kChunkedFwdMinLen).
-  for (int64_t L : {8, 16, 32, 64, 256, 1024}) {
-    const ScanShape s{16, 1024, L, 16};
+  // Each listed kernel forced through MDQN_SCAN_FWD on the same inputs of shape s.
+  const auto forced = [&](const std::string& what, const ScanShape& s, std::initializer_list<const char*> kernels) {
     Inputs nog = make(s, false);
-    for (const char* k : {"seq", "chunked"}) {
+    for (const char* k : kernels) {
       setenv("MDQN_SCAN_FWD", k, 1);
-      r.rows.push_back(time_cuda(std::string("threshold sweep: ") + k + " fwd " + s.label(), reps, 20, [&] {
+      r.rows.push_back(time_cuda(what + ": " + k + " fwd " + s.label(), reps, 20, [&] {
         torch::NoGradGuard ng;
         call(mdqn::ops::selective_scan, nog);
       }));
     }
     unsetenv("MDQN_SCAN_FWD");
-  }
+  };
+  // Where the chunked (time-parallel) forward overtakes the sequential one, at a mid-size width,
+  // N = 16 (selective_scan_cuda.h, kChunkedFwdMinLen).
+  for (int64_t L : {8, 16, 32, 64, 256, 1024}) forced("threshold sweep", {16, 1024, L, 16}, {"seq", "chunked"});
   // Where the rows kernel overtakes the chunked one as rows (batch * dim) grow, L = 1024, N = 16
   // (selective_scan_cuda.h, kRowsFwdMinRowsPerSm).
-  for (int64_t D : {128, 256, 512, 1024, 2048}) {
-    const ScanShape s{16, D, 1024, 16};
-    Inputs nog = make(s, false);
-    for (const char* k : {"chunked", "rows"}) {
-      setenv("MDQN_SCAN_FWD", k, 1);
-      r.rows.push_back(time_cuda(std::string("width sweep: ") + k + " fwd " + s.label(), reps, 20, [&] {
-        torch::NoGradGuard ng;
-        call(mdqn::ops::selective_scan, nog);
-      }));
-    }
-    unsetenv("MDQN_SCAN_FWD");
-  }
+  for (int64_t D : {128, 256, 512, 1024, 2048}) forced("width sweep", {16, D, 1024, 16}, {"chunked", "rows"});
   return {r};
 }
 

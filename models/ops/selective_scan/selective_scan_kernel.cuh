@@ -93,6 +93,27 @@ __device__ __forceinline__ void reduce_scatter(float (&v)[KT], int lane) {
 
 __device__ __forceinline__ const float* fptr(const void* p) { return static_cast<const float*>(p); }
 
+// The forward's pointers for row (b, d): its u, delta, z (null when absent) and out rows, and the
+// B and C of its batch and group g (each (dstate, seqlen) through the params' strides).
+struct FwdRowPtrs {
+  const float* u;
+  const float* dl;
+  const float* z;
+  float* out;
+  const float* Bg;
+  const float* Cg;
+};
+__device__ __forceinline__ FwdRowPtrs fwd_row_ptrs(const SelectiveScanParams& p, int64_t b, int64_t d, int64_t g) {
+  FwdRowPtrs r;
+  r.u = fptr(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
+  r.dl = fptr(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
+  r.z = p.z_ptr ? fptr(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride : nullptr;
+  r.out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
+  r.Bg = fptr(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride;
+  r.Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
+  return r;
+}
+
 // A row's chunks are processed one after another, so without help each chunk waits a full DRAM
 // round trip for its loads; asking L2 for the data kAhead chunks early turns that into an L2 hit.
 constexpr int kAhead = 4;
@@ -111,12 +132,9 @@ __global__ void __launch_bounds__(kScanThreads, 3)
   const bool row_ok = row < p.batch * p.dim;
   const int64_t b = row_ok ? row / p.dim : 0, d = row_ok ? row % p.dim : 0;
   const int64_t g = d / p.dim_per_group, L = p.seqlen;
-  const float* u = fptr(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
-  const float* dl = fptr(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
-  const float* z = p.z_ptr ? fptr(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride : nullptr;
-  float* out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
-  const float* Bg = fptr(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride;
-  const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
+  const FwdRowPtrs rp = fwd_row_ptrs(p, b, d, g);
+  const float *u = rp.u, *dl = rp.dl, *z = rp.z, *Bg = rp.Bg, *Cg = rp.Cg;
+  float* out = rp.out;
   float A2[S], Bmask[S];
   const float* Brow[S];
   const float* Crow[S];

@@ -91,12 +91,9 @@ __global__ void __launch_bounds__(kRwThreads)
   }
   const float Dd = p.D_ptr ? fptr(p.D_ptr)[d * p.D_stride] : 0.f;
   const float bias = p.delta_bias_ptr ? fptr(p.delta_bias_ptr)[d * p.delta_bias_stride] : 0.f;
-  const float* u = fptr(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
-  const float* dl = fptr(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
-  const float* z = p.z_ptr ? fptr(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride : nullptr;
-  float* out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
-  const float* Bg = fptr(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride;
-  const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
+  const FwdRowPtrs rp = fwd_row_ptrs(p, b, d, g);
+  const float *u = rp.u, *dl = rp.dl, *z = rp.z, *Bg = rp.Bg, *Cg = rp.Cg;
+  float* out = rp.out;
   const int64_t n_tiles = (L + kRwTile - 1) / kRwTile;
 
   rw_stage<kN>(sBC[0], p, Bg, Cg, 0, vec);
