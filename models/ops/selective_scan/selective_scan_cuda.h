@@ -84,8 +84,8 @@ constexpr int64_t kRowsFwdMinRowsPerSm = 128;
 constexpr bool kRowsFwdByDefault = false;
 /// Whether the rows kernel computes some decays with its FMA-pipe exp2 (3 of 16 states, 2 of 8) to
 /// share the load with the SFU; MDQN_SCAN_RW_POLY=0|1 overrides it (benchmark and tests).
-constexpr int kRowsFwdPoly = 0;
-int rows_fwd_poly_states();
+constexpr bool kRowsFwdPoly = false;
+bool rows_fwd_poly();
 /// The kernel launch_fwd_f32 takes for `p` on a GPU of `sm_count` SMs; MDQN_SCAN_FWD=seq|chunked|rows
 /// forces one (tests, benchmark) where its limits allow.
 FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count);

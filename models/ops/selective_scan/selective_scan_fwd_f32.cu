@@ -68,8 +68,8 @@ int chunked_fwd_variant() {
   return kChunkedFwdVariant;
 }
 
-int rows_fwd_poly_states() {
-  if (const char* v = std::getenv("MDQN_SCAN_RW_POLY"); v && *v >= '0' && *v <= '1' && !v[1]) return *v - '0';
+bool rows_fwd_poly() {
+  if (const char* v = std::getenv("MDQN_SCAN_RW_POLY"); v && (*v == '0' || *v == '1') && !v[1]) return *v == '1';
   return kRowsFwdPoly;
 }
 
@@ -77,9 +77,12 @@ void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
   if (p.batch * p.dim == 0 || p.seqlen == 0) return;
   int vec = detail::vec_mask(p);
   const FwdKernel kernel = fwd_kernel_for(p, current_sm_count());
+  // The rows and chunked kernels store 16-byte vectors of out where its rows allow.
+  if (kernel != FwdKernel::kSequential &&
+      detail::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride))
+    vec |= detail::kVecOut;
   if (kernel == FwdKernel::kRows) {
-    if (detail::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride)) vec |= detail::kVecOut;
-    const bool poly = rows_fwd_poly_states() > 0;
+    const bool poly = rows_fwd_poly();
     if (p.dstate <= 4) launch_rows<4, 0>(p, vec, stream);
     else if (p.dstate <= 8) poly ? launch_rows<8, 2>(p, vec, stream) : launch_rows<8, 0>(p, vec, stream);
     else poly ? launch_rows<16, 3>(p, vec, stream) : launch_rows<16, 0>(p, vec, stream);
@@ -87,7 +90,6 @@ void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
     return;
   }
   if (kernel == FwdKernel::kChunked) {
-    if (detail::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride)) vec |= detail::kVecOut;
     switch (chunked_fwd_variant()) {
       case 1: launch_chunked<detail::CkCfg1>(p, vec, stream); break;
       case 2: launch_chunked<detail::CkCfg2>(p, vec, stream); break;

@@ -4,7 +4,7 @@
 // arithmetic per (b, d, t, n) of the three forwards: a = exp2(dt A log2e), h = a h + dt u B and
 // y += C h, with no shuffles (the chunked kernel's lane scan costs about as much again) and no
 // cross-lane sum over N (the sequential kernel's). Its parallelism is batch * dim threads, so it
-// only pays when there are enough rows to give every SM a few warps (use_rows_fwd); each thread's
+// only pays when there are enough rows to give every SM a few warps (fwd_kernel_for); each thread's
 // 16 independent state chains are its latency hiding. B and C, shared by the block's channels, are
 // staged in shared memory a tile ahead with cp.async and read as broadcast float4s; u, delta and z
 // are loaded one group of kRwItems steps ahead into registers, and asked of L2 further ahead.
