@@ -198,7 +198,9 @@ kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
     attempts=$(wc -l <"$sweep_dir/runs/$run/ray_attempts.log")
     [[ $attempts -eq 2 ]] && ok "$run ran twice (killed, retried)" || bad "$run attempts: $attempts"
     grep -q "$run ok on node .* attempt 2" "$work/kill.log" && ok "driver reports the retry" || bad "$(cat "$work/kill.log")"
-    cat "$sweep_dir/runs/$run/"{train,stdout}.log 2>/dev/null | grep -q "resuming .* at step" &&
+    # grep reads the files itself: `cat ... | grep -q` under pipefail fails at random when grep exits
+    # on the match before cat has written the rest (cat dies of SIGPIPE; CI of stop 19 hit this).
+    grep -qs "resuming .* at step" "$sweep_dir/runs/$run/"{train,stdout}.log &&
       ok "retry resumed from the checkpoint" || bad "no resume in $sweep_dir/runs/$run/{train,stdout}.log"
   fi
   [[ $(grep -c " ok on node " "$work/kill.log") -eq 4 ]] && ok "each run reported done once" || bad "$(cat "$work/kill.log")"
