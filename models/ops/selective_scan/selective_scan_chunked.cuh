@@ -8,8 +8,7 @@
 // y += C h is accumulated over n in registers. B and C, shared by all the block's channels, are
 // staged in shared memory one kCkTile-step tile ahead with cp.async (so L2 serves them once per
 // block, not once per channel). Only the state at each chunk's end leaves the scan (shared memory).
-#include "models/ops/selective_scan/selective_scan_chunked_util.cuh"
-#include "models/ops/selective_scan/selective_scan_kernel.cuh"
+#include "models/ops/selective_scan/selective_scan_stage.cuh"
 
 namespace mdqn::ops::cuda::detail {
 
@@ -32,27 +31,6 @@ using CkCfg1 = CkCfg<4, 4, 2, 4>;
 using CkCfg2 = CkCfg<8, 8, 1, 3>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
-
-// Stages B and C over steps [t0, t0 + kCkTile) into buf: 16-byte cp.async where the row allows it,
-// else guarded scalar loads, zero past L (those steps are masked to the identity anyway).
-template <int kThreads>
-__device__ __forceinline__ void ck_stage(CkTileBuf& buf, const SelectiveScanParams& p, const float* Bg,
-                                         const float* Cg, int64_t t0, int vec) {
-  constexpr int kQ = kCkTile / 4;
-  const int per = p.dstate * kQ;
-  for (int idx = threadIdx.x; idx < 2 * per; idx += kThreads) {
-    const int which = idx >= per, rem = idx - which * per, n = rem / kQ, q = rem % kQ;
-    const float* src = which ? Cg + n * p.C_n_stride : Bg + n * p.B_n_stride;
-    const int64_t ls = which ? p.C_l_stride : p.B_l_stride, t = t0 + 4 * q;
-    float* dst = &buf[which][n][ck_pad(4 * q)];
-    if ((vec & (which ? kVecC : kVecB)) && t + 4 <= p.seqlen) {
-      cp_async16(dst, src + t);
-    } else {
-#pragma unroll
-      for (int e = 0; e < 4; ++e) dst[e] = t + e < p.seqlen ? src[(t + e) * ls] : 0.f;
-    }
-  }
-}
 
 // grid (ngroups * tiles_per_group, batch); needs dstate <= kCkNMax.
 template <class Cfg>
@@ -95,10 +73,11 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
   const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
   const int64_t n_tiles = (L + kCkTile - 1) / kCkTile;
 
-  ck_stage<kCkThreads>(sBC[0], p, Bg, Cg, 0, vec);
+  stage_bc_tile<kCkThreads, kCkTile, 0, true>(sBC[0], p, Bg, Cg, 0, vec);
   cp_async_commit();
   for (int64_t j = 0; j < n_tiles; ++j) {
-    if (j + 1 < n_tiles) ck_stage<kCkThreads>(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kCkTile, vec);
+    if (j + 1 < n_tiles)
+      stage_bc_tile<kCkThreads, kCkTile, 0, true>(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kCkTile, vec);
     cp_async_commit();  // possibly empty: keeps "all but the newest group" meaning tile j
     cp_async_wait_prev();
     __syncthreads();

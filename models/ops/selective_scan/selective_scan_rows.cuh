@@ -8,8 +8,7 @@
 // 16 independent state chains are its latency hiding. B and C, shared by the block's channels, are
 // staged in shared memory a tile ahead with cp.async and read as broadcast float4s; u, delta and z
 // are loaded one group of kRwItems steps ahead into registers, and asked of L2 further ahead.
-#include "models/ops/selective_scan/selective_scan_chunked_util.cuh"
-#include "models/ops/selective_scan/selective_scan_kernel.cuh"
+#include "models/ops/selective_scan/selective_scan_stage.cuh"
 
 namespace mdqn::ops::cuda::detail {
 
@@ -32,29 +31,6 @@ __device__ __forceinline__ float ex2_poly(float x) {
   q = fmaf(q, f, 0.6931470036506653f);
   q = fmaf(q, f, 1.f);
   return __int_as_float(__float_as_int(q) + (__float_as_int(t) << 23));
-}
-
-// Stages B and C (n < N; zeros for N <= n < kN and past L) over [t0, t0 + kRwTile) into buf.
-template <int kN>
-__device__ __forceinline__ void rw_stage(float (&buf)[2][kN][kRwTile], const SelectiveScanParams& p,
-                                         const float* Bg, const float* Cg, int64_t t0, int vec) {
-  constexpr int kQ = kRwTile / 4, kPer = kN * kQ;
-  for (int idx = threadIdx.x; idx < 2 * kPer; idx += kRwThreads) {
-    const int which = idx >= kPer, rem = idx - which * kPer, n = rem / kQ, q = rem % kQ;
-    const int64_t t = t0 + 4 * q, ls = which ? p.C_l_stride : p.B_l_stride;
-    float* dst = &buf[which][n][4 * q];
-    if (n >= p.dstate) {
-      dst[0] = dst[1] = dst[2] = dst[3] = 0.f;
-      continue;
-    }
-    const float* src = which ? Cg + n * p.C_n_stride : Bg + n * p.B_n_stride;
-    if ((vec & (which ? kVecC : kVecB)) && t + 4 <= p.seqlen) {
-      cp_async16(dst, src + t);
-    } else {
-#pragma unroll
-      for (int e = 0; e < 4; ++e) dst[e] = t + e < p.seqlen ? src[(t + e) * ls] : 0.f;
-    }
-  }
 }
 
 // One group's raw inputs of a row: kRwItems steps of u, delta and (if present) z from t0.
@@ -96,12 +72,13 @@ __global__ void __launch_bounds__(kRwThreads)
   float* out = rp.out;
   const int64_t n_tiles = (L + kRwTile - 1) / kRwTile;
 
-  rw_stage<kN>(sBC[0], p, Bg, Cg, 0, vec);
+  stage_bc_tile<kRwThreads, kRwTile, kN, false>(sBC[0], p, Bg, Cg, 0, vec);
   cp_async_commit();
   RwGroup next;
   rw_load(next, u, dl, z, p, 0, vec);
   for (int64_t j = 0; j < n_tiles; ++j) {
-    if (j + 1 < n_tiles) rw_stage<kN>(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kRwTile, vec);
+    if (j + 1 < n_tiles)
+      stage_bc_tile<kRwThreads, kRwTile, kN, false>(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kRwTile, vec);
     cp_async_commit();  // possibly empty: keeps "all but the newest group" meaning tile j
     cp_async_wait_prev();
     __syncthreads();
