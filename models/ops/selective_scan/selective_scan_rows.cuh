@@ -8,6 +8,7 @@
 // 16 independent state chains are its latency hiding. B and C, shared by the block's channels, are
 // staged in shared memory a tile ahead with cp.async and read as broadcast float4s; u, delta and z
 // are loaded one group of kRwItems steps ahead into registers, and asked of L2 further ahead.
+#include "models/ops/selective_scan/selective_scan_ex2_poly.h"
 #include "models/ops/selective_scan/selective_scan_stage.cuh"
 
 namespace mdqn::ops::cuda::detail {
@@ -16,22 +17,6 @@ constexpr int kRwThreads = 64;   // channels per block: at (16, 2048) 512 blocks
 constexpr int kRwItems = kCkItems;  // steps per register group (two 16-byte loads per row; ck_store)
 constexpr int kRwTile = 64;      // steps of B/C per staged shared-memory tile
 constexpr int kRwL2Ahead = 128;  // steps ahead at which u, delta and z are asked of L2
-
-// 2^x on the FMA pipe, for the states the rows kernel takes off the SFU (kPoly below): x = j + f with
-// j = round(x) read from the mantissa of x + 1.5 * 2^23, a degree-5 fit of 2^f on [-0.5, 0.5]
-// (float32 relative error 1.9e-7, about ex2.approx's), and j added to the exponent bits. The clamp
-// keeps the exponent field in range: 2^-126 stands in for anything smaller, 2^126 for anything larger.
-__device__ __forceinline__ float ex2_poly(float x) {
-  x = fminf(fmaxf(x, -126.f), 126.f);
-  const float t = x + 12582912.f;
-  const float f = x - (t - 12582912.f);
-  float q = fmaf(0.001326472731307149f, f, 0.009671512991189957f);
-  q = fmaf(q, f, 0.05550733581185341f);
-  q = fmaf(q, f, 0.24022242426872253f);
-  q = fmaf(q, f, 0.6931470036506653f);
-  q = fmaf(q, f, 1.f);
-  return __int_as_float(__float_as_int(q) + (__float_as_int(t) << 23));
-}
 
 // One group's raw inputs of a row: kRwItems steps of u, delta and (if present) z from t0.
 struct RwGroup {
@@ -117,7 +102,7 @@ __global__ void __launch_bounds__(kRwThreads)
 #pragma unroll
           for (int e = 0; e < 4; ++e) {
             const int i = 4 * v + e;
-            const float a = n < kPoly ? ex2_poly(dt[i] * A2[n]) : ex2_approx(dt[i] * A2[n]);
+            const float a = n < kPoly ? ops::detail::ex2_poly(dt[i] * A2[n]) : ex2_approx(dt[i] * A2[n]);
             h[n] = fmaf(a, h[n], dtu[i] * Bv[e]);
             y[i] = fmaf(Cv[e], h[n], y[i]);
           }

@@ -13,8 +13,8 @@ namespace mdqn::ops::cuda::detail {
 // chunked kernel reads; kRowsHeld > 0 stages kRowsHeld rows, zero for n >= p.dstate, since the rows
 // kernel multiplies every one of its kRowsHeld register states by its row.
 template <int kThreads, int kTile, int kRowsHeld, bool kPadded, class Buf>
-__device__ __forceinline__ void stage_bc_tile(Buf& buf, const SelectiveScanParams& p, const float* Bg,
-                                              const float* Cg, int64_t t0, int vec) {
+__device__ __forceinline__ void stage_bc_tile(Buf& buf, const SelectiveScanParams& p, const float* Bg, const float* Cg,
+                                              int64_t t0, int vec) {
   constexpr int kQ = kTile / 4;
   const int per = (kRowsHeld > 0 ? kRowsHeld : p.dstate) * kQ;
   for (int idx = threadIdx.x; idx < 2 * per; idx += kThreads) {
