@@ -2,7 +2,9 @@
 // Device helpers of the chunked long-sequence forward (selective_scan_chunked.cuh): hardware exp2,
 // a cheaper softplus, cp.async wrappers, the bank-conflict padding of the B/C tiles and a guarded
 // vector store.
+#if !defined(MDQN_CUDA_HOST_EMULATION)  // tests/models/cuda_host_emulation.h stands in for CUDA
 #include <cuda_runtime.h>
+#endif
 
 #include <cstdint>
 
@@ -16,11 +18,13 @@ constexpr int kCkRowPad = kCkTile + kCkTile / 8;
 // which without it would put lanes 0 and 4 on the same banks.
 __host__ __device__ constexpr int ck_pad(int t) { return t + (t / 32) * 4; }
 
+#if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ float ex2_approx(float x) {
   float y;
   asm("ex2.approx.ftz.f32 %0, %1;" : "=f"(y) : "f"(x));
   return y;
 }
+#endif
 
 // Thresholded softplus with hardware exp/log: log1pf costs ~25 instructions per step, a large share
 // of the whole forward at N = 16. Below -5, 1 + e loses e's low bits, so use log1p's series there.
@@ -30,12 +34,14 @@ __device__ __forceinline__ float softplus_fast(float x) {
   return x > 20.f ? x : s;
 }
 
+#if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ void cp_async16(float* smem, const float* gmem) {
   const unsigned s = static_cast<unsigned>(__cvta_generic_to_shared(smem));
   asm volatile("cp.async.cg.shared.global [%0], [%1], 16;" ::"r"(s), "l"(gmem) : "memory");
 }
 __device__ __forceinline__ void cp_async_commit() { asm volatile("cp.async.commit_group;" ::: "memory"); }
 __device__ __forceinline__ void cp_async_wait_prev() { asm volatile("cp.async.wait_group 1;" ::: "memory"); }
+#endif
 
 // Stores a lane's kCkItems outputs from t0 (16-byte stores when the row allows), guarded at L.
 __device__ __forceinline__ void ck_store(float* base, int64_t stride, int64_t t0, int64_t L, bool vec,

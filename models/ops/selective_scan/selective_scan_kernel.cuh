@@ -4,7 +4,9 @@
 // register tiles of KT steps, so a long sequence is a chain of KT-step chunks with the state carried
 // in registers. y sums over N with warp shuffles.
 // This header: the shared helpers and the forward kernel; the backward is selective_scan_bwd_kernel.cuh.
+#if !defined(MDQN_CUDA_HOST_EMULATION)  // tests/models/cuda_host_emulation.h stands in for CUDA
 #include <cuda_runtime.h>
+#endif
 
 #include <cstdint>
 #include <stdexcept>
@@ -117,7 +119,9 @@ __device__ __forceinline__ FwdRowPtrs fwd_row_ptrs(const SelectiveScanParams& p,
 // A row's chunks are processed one after another, so without help each chunk waits a full DRAM
 // round trip for its loads; asking L2 for the data kAhead chunks early turns that into an L2 hit.
 constexpr int kAhead = 4;
+#if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ void prefetch_l2(const float* q) { asm volatile("prefetch.global.L2 [%0];" ::"l"(q)); }
+#endif
 
 // Forward in KT-step chunks, or (kCheckpoint) the backward's checkpoint pass: no output, the state
 // entering chunk c >= 1 goes to states[((b * dim + d) * (n_chunks - 1) + c - 1) * N + n].

@@ -2,7 +2,9 @@
 // Host-side helpers of the selective-scan launchers: the (lanes, states per lane) switch that turns
 // the runtime geometry into kernel template arguments, the 16-byte-load eligibility mask and the
 // launch error check.
+#if !defined(MDQN_CUDA_HOST_EMULATION)  // tests/models/cuda_host_emulation.h stands in for CUDA
 #include <cuda_runtime.h>
+#endif
 
 #include <cstdint>
 #include <stdexcept>
@@ -50,12 +52,14 @@ inline int vec_mask(const SelectiveScanParams& p) {
   return m;
 }
 
+#if !defined(MDQN_CUDA_HOST_EMULATION)
 inline void check_launch(const char* what) {
   const cudaError_t e = cudaGetLastError();
   if (e != cudaSuccess)
     throw std::runtime_error(std::string("selective_scan CUDA: launching ") + what + " failed: " +
                              cudaGetErrorString(e));
 }
+#endif
 
 inline unsigned fwd_blocks(const SelectiveScanParams& p, const ScanGeometry& g) {
   const int64_t rows = p.batch * p.dim;

@@ -1,0 +1,192 @@
+// The CUDA selective-scan forwards (rows, chunked and sequential kernels), their source run on the
+// CPU by tests/models/cuda_host_emulation.h, against the CPU op in float64. CI has no GPU: this
+// checks what can go wrong in their indexing, tiling, shared-memory staging, channel and length
+// boundaries and 16-byte paths without one. The [cuda] cases (selective_scan_cuda_test.cpp) remain
+// the word on the hardware: memory ordering, the approximate exp2, speed.
+#include "tests/models/catch_torch.h"
+// clang-format off: the emulation goes before any kernel header
+#include "tests/models/cuda_host_emulation.h"
+// clang-format on
+
+#include <limits>
+#include <string>
+
+#include "models/ops/selective_scan/selective_scan_chunked.cuh"
+#include "models/ops/selective_scan/selective_scan_launch.cuh"
+#include "models/ops/selective_scan/selective_scan_rows.cuh"
+#include "tests/models/scan_test_inputs.h"
+#include "tests/models/tensor_checks.h"
+
+namespace {
+
+namespace emu = mdqn::testing::cuda_emu;
+namespace kd = mdqn::ops::cuda::detail;
+using mdqn::ops::SelectiveScanParams;
+using mdqn::testing::mismatch;
+using namespace mdqn::testing::scan;
+
+// The params the op fills for these tensors (selective_scan.cpp's fill_params), strides as given.
+SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool softplus) {
+  const torch::Tensor B = in.B.dim() == 3 ? in.B.unsqueeze(1) : in.B, C = in.C.dim() == 3 ? in.C.unsqueeze(1) : in.C;
+  SelectiveScanParams p;
+  p.batch = in.u.size(0), p.dim = in.u.size(1), p.seqlen = in.u.size(2), p.dstate = in.A.size(1);
+  p.ngroups = B.size(1), p.dim_per_group = p.dim / p.ngroups;
+  p.delta_softplus = softplus;
+  const auto rows = [](const torch::Tensor& t, int64_t& sb, int64_t& sd, int64_t& sl) {
+    sb = t.stride(0), sd = t.stride(1), sl = t.stride(2);
+    return t.data_ptr();
+  };
+  p.u_ptr = rows(in.u, p.u_batch_stride, p.u_d_stride, p.u_l_stride);
+  p.delta_ptr = rows(in.delta, p.delta_batch_stride, p.delta_d_stride, p.delta_l_stride);
+  if (in.z.defined()) p.z_ptr = rows(in.z, p.z_batch_stride, p.z_d_stride, p.z_l_stride);
+  p.out_ptr = rows(out, p.out_batch_stride, p.out_d_stride, p.out_l_stride);
+  p.A_ptr = in.A.data_ptr(), p.A_d_stride = in.A.stride(0), p.A_n_stride = in.A.stride(1);
+  p.B_ptr = B.data_ptr(), p.B_batch_stride = B.stride(0), p.B_group_stride = B.stride(1);
+  p.B_n_stride = B.stride(2), p.B_l_stride = B.stride(3);
+  p.C_ptr = C.data_ptr(), p.C_batch_stride = C.stride(0), p.C_group_stride = C.stride(1);
+  p.C_n_stride = C.stride(2), p.C_l_stride = C.stride(3);
+  if (in.D.defined()) p.D_ptr = in.D.data_ptr(), p.D_stride = in.D.stride(0);
+  if (in.bias.defined()) p.delta_bias_ptr = in.bias.data_ptr(), p.delta_bias_stride = in.bias.stride(0);
+  return p;
+}
+
+enum class Fwd { kSequential, kChunked0, kChunked1, kChunked2, kRows, kRowsPoly };
+const char* name_of(Fwd k) {
+  const char* names[] = {"sequential", "chunked 0", "chunked 1", "chunked 2", "rows", "rows poly"};
+  return names[static_cast<int>(k)];
+}
+
+template <class Cfg>
+void chunked(const SelectiveScanParams& p, int vec) {
+  const int64_t tiles = (p.dim_per_group + Cfg::kRows - 1) / Cfg::kRows;
+  emu::launch(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch), Cfg::kThreads,
+              [&] { kd::scan_fwd_chunked_kernel<Cfg>(p, vec, tiles); });
+}
+
+template <int kN, int kPoly>
+void rows(const SelectiveScanParams& p, int vec) {
+  const int64_t tiles = (p.dim_per_group + kd::kRwThreads - 1) / kd::kRwThreads;
+  emu::launch(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch), kd::kRwThreads,
+              [&] { kd::scan_fwd_rows_kernel<kN, kPoly>(p, vec, tiles); });
+}
+
+// One forward as launch_fwd_f32 would launch it (same vec mask, grids and instances), into an output
+// poisoned with NaN so that any element left unwritten shows.
+torch::Tensor run_emulated(Fwd k, const Inputs& in, bool softplus) {
+  const torch::Tensor out = torch::full(in.u.sizes(), std::numeric_limits<float>::quiet_NaN());
+  const SelectiveScanParams p = params_of(in, out, softplus);
+  int vec = kd::vec_mask(p);
+  if (k != Fwd::kSequential && kd::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride))
+    vec |= kd::kVecOut;
+  const bool poly = k == Fwd::kRowsPoly;
+  switch (k) {
+    case Fwd::kChunked0:
+      chunked<kd::CkCfg0>(p, vec);
+      break;
+    case Fwd::kChunked1:
+      chunked<kd::CkCfg1>(p, vec);
+      break;
+    case Fwd::kChunked2:
+      chunked<kd::CkCfg2>(p, vec);
+      break;
+    case Fwd::kRows:
+    case Fwd::kRowsPoly:
+      if (p.dstate <= 4)
+        rows<4, 0>(p, vec);
+      else if (p.dstate <= 8)
+        poly ? rows<8, 2>(p, vec) : rows<8, 0>(p, vec);
+      else
+        poly ? rows<16, 3>(p, vec) : rows<16, 0>(p, vec);
+      break;
+    case Fwd::kSequential: {
+      const mdqn::ops::cuda::ScanGeometry g = mdqn::ops::cuda::scan_geometry(p);
+      kd::geometry_switch(g, [&](auto w, auto s) {
+        constexpr int W = decltype(w)::value, S = decltype(s)::value, KT = kd::fwd_chunk_for(S);
+        emu::launch(kd::fwd_blocks(p, g), 1, mdqn::ops::cuda::kScanThreads,
+                    [&] { kd::scan_fwd_kernel<W, S, KT, false>(p, vec, nullptr, (p.seqlen + KT - 1) / KT); });
+      });
+      break;
+    }
+  }
+  return out;
+}
+
+Inputs to_double(const Inputs& in) {
+  Inputs d;
+  auto f = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kFloat64) : t; };
+  d.u = f(in.u), d.delta = f(in.delta), d.A = f(in.A), d.B = f(in.B), d.C = f(in.C), d.D = f(in.D), d.z = f(in.z);
+  d.bias = f(in.bias);
+  return d;
+}
+
+// float32 tolerances of mamba-ssm's tests, as the [cuda] cases use.
+void check(Fwd k, const Case& c, const Inputs& in, const std::string& what = "") {
+  INFO(name_of(k) << " " << describe(c) << " Bsz=" << c.Bsz << " Dm=" << c.Dm << " " << what);
+  const torch::Tensor got = run_emulated(k, in, c.softplus);
+  const torch::Tensor ref = run_fused(to_double(in), c.softplus);
+  CHECK(got.isfinite().all().item<bool>());
+  CHECK(mismatch(got, ref, 6e-4, 2e-3) == "");
+}
+
+// u, delta and z laid out (D, Bsz, L) as the Mamba block passes them; B and C at an odd offset (no
+// 16-byte loads or stores of them).
+Inputs strided(const Case& c) {
+  Inputs in = make_inputs(c, torch::kFloat32);
+  for (torch::Tensor* t : {&in.u, &in.delta, &in.z})
+    if (t->defined()) *t = t->transpose(0, 1).contiguous().transpose(0, 1);
+  for (torch::Tensor* t : {&in.B, &in.C}) *t = torch::cat({*t, *t}, -1).narrow(-1, 1, c.L);
+  return in;
+}
+
+}  // namespace
+
+TEST_CASE("selective_scan cuda emulated: the rows forward matches the CPU op", "[models][selective_scan][emulated]") {
+  for (Fwd k : {Fwd::kRows, Fwd::kRowsPoly}) {
+    // Lengths around the 8-step register groups and the 64-step B/C tiles; N over the 4/8/16
+    // instances and below each (rows n >= N are zero-filled); 140 channels in 2 groups: two 64-channel
+    // blocks per group, the second one part past the group's end.
+    for (int64_t L : {1, 7, 8, 9, 63, 64, 65, 129, 300})
+      for (int64_t N : {1, 5, 8, 16}) {
+        Case c;
+        c.L = L, c.N = N, c.G = 2, c.Bsz = 2, c.Dm = 140;
+        check(k, c, make_inputs(c, torch::kFloat32));
+      }
+    for (int mask = 0; mask < 16; ++mask) {  // every combination of D, z, delta_bias and softplus
+      Case c;
+      c.L = 77, c.N = 16, c.Dm = 70;
+      c.has_D = mask & 1, c.has_z = mask & 2, c.has_bias = mask & 4, c.softplus = mask & 8;
+      check(k, c, make_inputs(c, torch::kFloat32));
+    }
+    Case c;
+    c.L = 131, c.N = 16, c.G = 2, c.Dm = 70;
+    check(k, c, strided(c), "strided");
+    Inputs big = make_inputs(c, torch::kFloat32);
+    big.delta = big.delta + 25.0, big.A = big.A * 0.01;  // softplus identity branch
+    check(k, c, big, "delta > 20");
+    Inputs under = make_inputs(c, torch::kFloat32);
+    under.A = under.A * 400.0 - 100.0;  // decays underflow to 0 (the polynomial's clamp: 2^-126)
+    check(k, c, under, "decay underflow");
+  }
+}
+
+TEST_CASE("selective_scan cuda emulated: the chunked forward matches the CPU op",
+          "[models][selective_scan][emulated]") {
+  // One block per variant and length (each block is 128-256 host threads rendezvousing at every
+  // shuffle): lengths around the 32/64-step chunks and the 128-step tiles.
+  for (Fwd k : {Fwd::kChunked0, Fwd::kChunked1, Fwd::kChunked2})
+    for (int64_t L : {1, 33, 64, 129, 200}) {
+      Case c;
+      c.L = L, c.N = L % 2 ? 16 : 5, c.Bsz = 1, c.Dm = 24;
+      check(k, c, L == 129 ? strided(c) : make_inputs(c, torch::kFloat32), L == 129 ? "strided" : "");
+    }
+}
+
+TEST_CASE("selective_scan cuda emulated: the sequential (RL-shape) forward matches the CPU op",
+          "[models][selective_scan][emulated]") {
+  for (int64_t N : {1, 4, 16, 32, 33})
+    for (int64_t L : {1, 8, 13}) {
+      Case c;
+      c.L = L, c.N = N, c.G = N == 16 ? 2 : 1, c.Bsz = 2, c.Dm = 12;
+      check(Fwd::kSequential, c, make_inputs(c, torch::kFloat32));
+    }
+}
