@@ -70,7 +70,7 @@ struct Warp {
 };
 
 struct ThreadContext {
-  uint3 thread_idx, block_idx;
+  uint3 thread_idx, block_idx, block_dim, grid_dim;
   Barrier* block = nullptr;
   Warp* warp = nullptr;
 };
@@ -99,6 +99,8 @@ void launch(unsigned grid_x, unsigned grid_y, int threads, Kernel&& kernel) {
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&, t] {
       ctx.thread_idx = {static_cast<unsigned>(t), 0, 0};
+      ctx.block_dim = {static_cast<unsigned>(threads), 1, 1};
+      ctx.grid_dim = {grid_x, grid_y, 1};
       ctx.block = &block;
       ctx.warp = &warps[static_cast<size_t>(t / 32)];
       for (unsigned by = 0; by < grid_y; ++by)
@@ -115,6 +117,8 @@ void launch(unsigned grid_x, unsigned grid_y, int threads, Kernel&& kernel) {
 
 #define threadIdx (::mdqn::testing::cuda_emu::ctx.thread_idx)
 #define blockIdx (::mdqn::testing::cuda_emu::ctx.block_idx)
+#define blockDim (::mdqn::testing::cuda_emu::ctx.block_dim)
+#define gridDim (::mdqn::testing::cuda_emu::ctx.grid_dim)
 
 inline void __syncthreads() { mdqn::testing::cuda_emu::ctx.block->wait(); }
 inline void __syncwarp(unsigned = 0xffffffffu) { mdqn::testing::cuda_emu::ctx.warp->barrier.wait(); }

@@ -1,16 +1,19 @@
-// The CUDA selective-scan forwards (rows, chunked and sequential kernels), their source run on the
-// CPU by tests/models/cuda_host_emulation.h, against the CPU op in float64. CI has no GPU: this
-// checks what can go wrong in their indexing, tiling, shared-memory staging, channel and length
-// boundaries and 16-byte paths without one. The [cuda] cases (selective_scan_cuda_test.cpp) remain
-// the word on the hardware: memory ordering, the approximate exp2, speed.
+// The CUDA selective-scan kernels (rows, chunked and sequential forwards; the backward and its
+// reductions), their source run on the CPU by tests/models/cuda_host_emulation.h, against the CPU op
+// in float64. CI has no GPU: this checks what can go wrong in their indexing, tiling, shared-memory
+// staging, channel and length boundaries and 16-byte paths without one. The [cuda] cases
+// (selective_scan_cuda_test.cpp) remain the word on the hardware: memory ordering, the approximate
+// exp2, speed.
 #include "tests/models/catch_torch.h"
 // clang-format off: the emulation goes before any kernel header
 #include "tests/models/cuda_host_emulation.h"
 // clang-format on
 
+#include <algorithm>
 #include <limits>
 #include <string>
 
+#include "models/ops/selective_scan/selective_scan_bwd_kernel.cuh"
 #include "models/ops/selective_scan/selective_scan_chunked.cuh"
 #include "models/ops/selective_scan/selective_scan_launch.cuh"
 #include "models/ops/selective_scan/selective_scan_rows.cuh"
@@ -111,6 +114,64 @@ torch::Tensor run_emulated(Fwd k, const Inputs& in, bool softplus) {
   return out;
 }
 
+// The backward as launch_bwd_f32 launches it: checkpoint pass (more than one register chunk),
+// gradient pass, then the reductions over a group's blocks and over the batch. Gradients start as NaN.
+std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tensor& dout, bool softplus) {
+  namespace mc = mdqn::ops::cuda;
+  const torch::Tensor out = torch::empty(in.u.sizes());  // the backward reads no forward output
+  mdqn::ops::SelectiveScanBwdParams p;
+  static_cast<SelectiveScanParams&>(p) = params_of(in, out, softplus);
+  p.dout_ptr = dout.data_ptr();
+  p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1), p.dout_l_stride = dout.stride(2);
+  const auto blank = [](at::IntArrayRef sizes) { return torch::full(sizes, std::numeric_limits<float>::quiet_NaN()); };
+  const torch::Tensor B4 = in.B.dim() == 3 ? in.B.unsqueeze(1) : in.B;
+  torch::Tensor du = blank(in.u.sizes()), ddelta = blank(in.u.sizes()), dA = blank(in.A.sizes());
+  torch::Tensor dB = blank(B4.sizes()), dC = blank(B4.sizes()), dD, dz, ddb;
+  p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
+  p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
+  p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);
+  p.ddelta_batch_stride = ddelta.stride(0), p.ddelta_d_stride = ddelta.stride(1), p.ddelta_l_stride = ddelta.stride(2);
+  if (in.D.defined()) dD = blank(in.D.sizes()), p.dD_ptr = dD.data_ptr();
+  if (in.bias.defined()) ddb = blank(in.bias.sizes()), p.ddelta_bias_ptr = ddb.data_ptr();
+  if (in.z.defined()) {
+    dz = blank(in.z.sizes()), p.dz_ptr = dz.data_ptr();
+    p.dz_batch_stride = dz.stride(0), p.dz_d_stride = dz.stride(1), p.dz_l_stride = dz.stride(2);
+  }
+  const mc::ScanBwdWorkspaceSizes sizes = mc::bwd_workspace_sizes(p);
+  const auto scratch = [&](int64_t n) { return blank({std::max<int64_t>(n, 1)}); };
+  torch::Tensor states = scratch(sizes.states), dB_part = scratch(sizes.bc_part), dC_part = scratch(sizes.bc_part);
+  torch::Tensor dA_part = scratch(sizes.row_part), dD_part = scratch(p.batch * p.dim),
+                ddb_part = scratch(p.batch * p.dim);
+  mc::ScanBwdWorkspace ws;
+  ws.states = sizes.states ? states.data_ptr<float>() : nullptr;
+  ws.dB_part = sizes.bc_part ? dB_part.data_ptr<float>() : nullptr;
+  ws.dC_part = sizes.bc_part ? dC_part.data_ptr<float>() : nullptr;
+  ws.dA_part = dA_part.data_ptr<float>();
+  ws.dD_part = p.dD_ptr ? dD_part.data_ptr<float>() : nullptr;
+  ws.ddelta_bias_part = p.ddelta_bias_ptr ? ddb_part.data_ptr<float>() : nullptr;
+  int vec = kd::vec_mask(p);
+  if (kd::row_vec_ok(p.dout_ptr, p.dout_l_stride, p.dout_batch_stride, p.dout_d_stride)) vec |= kd::kVecDout;
+  const mc::ScanGeometry g = mc::scan_geometry(p);
+  kd::geometry_switch(g, [&](auto w, auto s) {
+    constexpr int W = decltype(w)::value, S = decltype(s)::value;
+    if (g.n_chunks > 1)
+      emu::launch(kd::fwd_blocks(p, g), 1, mc::kScanThreads,
+                  [&] { kd::scan_fwd_kernel<W, S, kd::chunk_for(S), true>(p, vec, ws.states, g.n_chunks); });
+    emu::launch(static_cast<unsigned>(p.ngroups * g.tiles_per_group), static_cast<unsigned>(p.batch), mc::kScanThreads,
+                [&] { kd::scan_bwd_kernel<W, S>(p, vec, g.n_chunks, g.tiles_per_group, ws); });
+  });
+  const auto blocks = [](int64_t n) { return static_cast<unsigned>(std::min<int64_t>((n + 255) / 256, 4096)); };
+  if (g.tiles_per_group > 1) {
+    const int64_t outer = p.batch * p.ngroups, inner = p.dstate * p.seqlen;
+    emu::launch(blocks(2 * outer * inner), 1, 256, [&] {
+      kd::reduce_tiles_kernel(ws.dB_part, ws.dC_part, dB.data_ptr<float>(), dC.data_ptr<float>(), outer,
+                              g.tiles_per_group, inner);
+    });
+  }
+  emu::launch(blocks(p.dim * p.dstate + 2 * p.dim), 1, 256, [&] { kd::reduce_batch_kernel(p, ws); });
+  return {du, ddelta, dA, dB.view(in.B.sizes()), dC.view(in.C.sizes()), dD, dz, ddb};
+}
+
 Inputs to_double(const Inputs& in) {
   Inputs d;
   auto f = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kFloat64) : t; };
@@ -189,4 +250,37 @@ TEST_CASE("selective_scan cuda emulated: the sequential (RL-shape) forward match
       c.L = L, c.N = N, c.G = N == 16 ? 2 : 1, c.Bsz = 2, c.Dm = 12;
       check(Fwd::kSequential, c, make_inputs(c, torch::kFloat32));
     }
+}
+
+TEST_CASE("selective_scan cuda emulated: the backward matches the CPU op's gradients",
+          "[models][selective_scan][emulated]") {
+  // Register chunks of 2-8 steps (one chunk, several, a partial last one), N over the lane mappings,
+  // 2 groups, a batch of 2 (the reduction over the batch); at N = 4, 70 channels per group make two
+  // blocks per group (the reduction over a group's blocks).
+  struct Shape {
+    int64_t N, L, Dm;
+  };
+  for (const Shape sh :
+       {Shape{1, 21, 12}, Shape{4, 8, 140}, Shape{4, 21, 140}, Shape{16, 1, 12}, Shape{16, 21, 12}, Shape{33, 13, 4}}) {
+    Case c;
+    c.L = sh.L, c.N = sh.N, c.G = 2, c.Bsz = 2, c.Dm = sh.Dm;
+    c.has_z = sh.L != 8, c.has_D = sh.N != 16, c.has_bias = sh.L != 21;
+    INFO(describe(c) << " Bsz=" << c.Bsz << " Dm=" << c.Dm);
+    const Inputs in = make_inputs(c, torch::kFloat32);
+    const torch::Tensor dout = torch::randn(in.u.sizes());
+    Inputs ref = with_grad(in, torch::kFloat64);
+    run_fused(ref, c.softplus).backward(dout.to(torch::kFloat64));
+    const std::vector<torch::Tensor> want = grads(ref), got = run_emulated_bwd(in, dout, c.softplus);
+    // du, ddelta, dA, dB, dC, dD, dz, ddelta_bias: the [cuda] cases' tolerances
+    const char* names[] = {"du", "ddelta", "dA", "dB", "dC", "dD", "dz", "ddelta_bias"};
+    const double rt[] = {1.2e-3, 3e-3, 1e-3, 6e-4, 6e-4, 1e-3, 1e-3, 1e-3};
+    const double at[] = {4e-3, 2e-2, 5e-3, 2e-3, 2e-3, 1e-3, 1e-3, 1e-3};
+    for (size_t i = 0; i < 8; ++i) {
+      INFO(names[i]);
+      REQUIRE(want[i].defined() == got[i].defined());
+      if (!want[i].defined()) continue;
+      CHECK(got[i].isfinite().all().item<bool>());
+      CHECK(mismatch(got[i], want[i], rt[i], at[i]) == "");
+    }
+  }
 }
