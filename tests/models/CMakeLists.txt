@@ -18,3 +18,12 @@ else()
   # The kernels' `#pragma unroll` means nothing to the host compiler.
   set_source_files_properties(selective_scan_cuda_emulation_test.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unknown-pragmas")
 endif()
+# Racecheck on the CPU: the [emulated] cases again under ThreadSanitizer, so that a missing
+# __syncthreads around a shared-memory tile shows as a data race. Not part of `all` (it compiles the
+# test once more, with -fsanitize=thread): scripts/reliability/scan_racecheck.sh builds and runs it.
+if(NOT MDQN_HAS_CUDA_OPS AND NOT MDQN_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_executable(mdqn_scan_racecheck EXCLUDE_FROM_ALL selective_scan_cuda_emulation_test.cpp)
+  target_link_libraries(mdqn_scan_racecheck PRIVATE mdqn_test_main mdqn::models)
+  target_compile_options(mdqn_scan_racecheck PRIVATE -fsanitize=thread -O1 -g)
+  target_link_options(mdqn_scan_racecheck PRIVATE -fsanitize=thread)
+endif()
