@@ -17,6 +17,7 @@
 #include "models/ops/selective_scan/selective_scan_chunked.cuh"
 #include "models/ops/selective_scan/selective_scan_launch.cuh"
 #include "models/ops/selective_scan/selective_scan_rows.cuh"
+#include "models/ops/selective_scan/selective_scan_tensor_params.h"
 #include "tests/models/scan_test_inputs.h"
 #include "tests/models/tensor_checks.h"
 
@@ -25,31 +26,16 @@ namespace {
 namespace emu = mdqn::testing::cuda_emu;
 namespace kd = mdqn::ops::cuda::detail;
 using mdqn::ops::SelectiveScanParams;
+using mdqn::ops::detail::as_groups;
 using mdqn::testing::mismatch;
 using namespace mdqn::testing::scan;
 
-// The params the op fills for these tensors (selective_scan.cpp's fill_params), strides as given.
+// The params the op passes its kernels for these tensors, writing into out.
 SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool softplus) {
-  const torch::Tensor B = in.B.dim() == 3 ? in.B.unsqueeze(1) : in.B, C = in.C.dim() == 3 ? in.C.unsqueeze(1) : in.C;
-  SelectiveScanParams p;
-  p.batch = in.u.size(0), p.dim = in.u.size(1), p.seqlen = in.u.size(2), p.dstate = in.A.size(1);
-  p.ngroups = B.size(1), p.dim_per_group = p.dim / p.ngroups;
-  p.delta_softplus = softplus;
-  const auto rows = [](const torch::Tensor& t, int64_t& sb, int64_t& sd, int64_t& sl) {
-    sb = t.stride(0), sd = t.stride(1), sl = t.stride(2);
-    return t.data_ptr();
-  };
-  p.u_ptr = rows(in.u, p.u_batch_stride, p.u_d_stride, p.u_l_stride);
-  p.delta_ptr = rows(in.delta, p.delta_batch_stride, p.delta_d_stride, p.delta_l_stride);
-  if (in.z.defined()) p.z_ptr = rows(in.z, p.z_batch_stride, p.z_d_stride, p.z_l_stride);
-  p.out_ptr = rows(out, p.out_batch_stride, p.out_d_stride, p.out_l_stride);
-  p.A_ptr = in.A.data_ptr(), p.A_d_stride = in.A.stride(0), p.A_n_stride = in.A.stride(1);
-  p.B_ptr = B.data_ptr(), p.B_batch_stride = B.stride(0), p.B_group_stride = B.stride(1);
-  p.B_n_stride = B.stride(2), p.B_l_stride = B.stride(3);
-  p.C_ptr = C.data_ptr(), p.C_batch_stride = C.stride(0), p.C_group_stride = C.stride(1);
-  p.C_n_stride = C.stride(2), p.C_l_stride = C.stride(3);
-  if (in.D.defined()) p.D_ptr = in.D.data_ptr(), p.D_stride = in.D.stride(0);
-  if (in.bias.defined()) p.delta_bias_ptr = in.bias.data_ptr(), p.delta_bias_stride = in.bias.stride(0);
+  SelectiveScanParams p = mdqn::ops::detail::tensor_params(in.u, in.delta, in.A, as_groups(in.B), as_groups(in.C), in.D,
+                                                           in.z, in.bias, softplus);
+  p.out_ptr = out.data_ptr();
+  p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1), p.out_l_stride = out.stride(2);
   return p;
 }
 
@@ -124,7 +110,7 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   p.dout_ptr = dout.data_ptr();
   p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1), p.dout_l_stride = dout.stride(2);
   const auto blank = [](at::IntArrayRef sizes) { return torch::full(sizes, std::numeric_limits<float>::quiet_NaN()); };
-  const torch::Tensor B4 = in.B.dim() == 3 ? in.B.unsqueeze(1) : in.B;
+  const torch::Tensor B4 = as_groups(in.B);
   torch::Tensor du = blank(in.u.sizes()), ddelta = blank(in.u.sizes()), dA = blank(in.A.sizes());
   torch::Tensor dB = blank(B4.sizes()), dC = blank(B4.sizes()), dD, dz, ddb;
   p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
@@ -172,19 +158,12 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   return {du, ddelta, dA, dB.view(in.B.sizes()), dC.view(in.C.sizes()), dD, dz, ddb};
 }
 
-Inputs to_double(const Inputs& in) {
-  Inputs d;
-  auto f = [](const torch::Tensor& t) { return t.defined() ? t.to(torch::kFloat64) : t; };
-  d.u = f(in.u), d.delta = f(in.delta), d.A = f(in.A), d.B = f(in.B), d.C = f(in.C), d.D = f(in.D), d.z = f(in.z);
-  d.bias = f(in.bias);
-  return d;
-}
-
 // float32 tolerances of mamba-ssm's tests, as the [cuda] cases use.
 void check(Fwd k, const Case& c, const Inputs& in, const std::string& what = "") {
   INFO(name_of(k) << " " << describe(c) << " Bsz=" << c.Bsz << " Dm=" << c.Dm << " " << what);
   const torch::Tensor got = run_emulated(k, in, c.softplus);
-  const torch::Tensor ref = run_fused(to_double(in), c.softplus);
+  torch::NoGradGuard no_grad;  // with_grad's float64 copies, no graph
+  const torch::Tensor ref = run_fused(with_grad(in, torch::kFloat64), c.softplus);
   CHECK(got.isfinite().all().item<bool>());
   CHECK(mismatch(got, ref, 6e-4, 2e-3) == "");
 }

@@ -8,6 +8,7 @@
 
 #include "models/ops/selective_scan/selective_scan_cpu.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
+#include "models/ops/selective_scan/selective_scan_tensor_params.h"
 #ifdef MDQN_HAS_CUDA_OPS
 #include "models/ops/selective_scan/selective_scan_cuda.h"
 #endif
@@ -95,19 +96,22 @@ Dims validate(const torch::Tensor& u, const torch::Tensor& delta, const torch::T
   return {Bsz, Dm, L, N, G};
 }
 
+}  // namespace
+
+namespace detail {
+
 torch::Tensor as_groups(const torch::Tensor& X) { return X.dim() == 3 ? X.unsqueeze(1) : X; }
 
-SelectiveScanParams fill_params(const Dims& dims, const torch::Tensor& u, const torch::Tensor& delta,
-                                const torch::Tensor& A, const torch::Tensor& B4, const torch::Tensor& C4,
-                                const torch::Tensor& D, const torch::Tensor& z, const torch::Tensor& delta_bias,
-                                bool softplus) {
+SelectiveScanParams tensor_params(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                                  const torch::Tensor& B4, const torch::Tensor& C4, const torch::Tensor& D,
+                                  const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus) {
   SelectiveScanParams p;
-  p.batch = dims.batch;
-  p.dim = dims.dim;
-  p.seqlen = dims.seqlen;
-  p.dstate = dims.dstate;
-  p.ngroups = dims.ngroups;
-  p.dim_per_group = dims.dim / dims.ngroups;
+  p.batch = u.size(0);
+  p.dim = u.size(1);
+  p.seqlen = u.size(2);
+  p.dstate = A.size(1);
+  p.ngroups = B4.size(1);
+  p.dim_per_group = p.dim / p.ngroups;
   p.delta_softplus = softplus;
   p.u_ptr = u.data_ptr();
   p.u_batch_stride = u.stride(0), p.u_d_stride = u.stride(1), p.u_l_stride = u.stride(2);
@@ -129,6 +133,12 @@ SelectiveScanParams fill_params(const Dims& dims, const torch::Tensor& u, const 
   }
   return p;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::as_groups;
 
 // The device dispatch point. CUDA inputs run the float32 kernels of selective_scan_cuda.h (built
 // when MDQN_HAS_CUDA_OPS); validate() has already checked that every argument is on u's device.
@@ -174,7 +184,7 @@ torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, c
   torch::Tensor out = last_only ? torch::empty({dims.batch, dims.dim}, u.options())
                       : dense   ? torch::empty_like(delta)
                                 : torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
-  SelectiveScanParams p = fill_params(dims, u, delta, A, as_groups(B), as_groups(C), D, z, delta_bias, softplus);
+  SelectiveScanParams p = detail::tensor_params(u, delta, A, as_groups(B), as_groups(C), D, z, delta_bias, softplus);
   p.last_only = last_only;
   p.out_ptr = out.data_ptr();
   p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1);
@@ -224,7 +234,7 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
     const torch::Tensor B4 = as_groups(B), C4 = as_groups(C);
     SelectiveScanBwdParams p;
-    static_cast<SelectiveScanParams&>(p) = fill_params(dims, u, delta, A, B4, C4, D, z, delta_bias, softplus);
+    static_cast<SelectiveScanParams&>(p) = detail::tensor_params(u, delta, A, B4, C4, D, z, delta_bias, softplus);
     p.last_only = last_only;
     const torch::Tensor& ypre = s[8];
     TORCH_INTERNAL_ASSERT(ypre.defined() || last_only || !z.defined() || u.is_cuda(),
