@@ -65,12 +65,10 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
     Dd[k] = p.D_ptr ? fptr(p.D_ptr)[d[k] * p.D_stride] : 0.f;
     bias[k] = p.delta_bias_ptr ? fptr(p.delta_bias_ptr)[d[k] * p.delta_bias_stride] : 0.f;
   }
-  const float* u = fptr(p.u_ptr) + b * p.u_batch_stride;
-  const float* dl = fptr(p.delta_ptr) + b * p.delta_batch_stride;
-  const float* z = p.z_ptr ? fptr(p.z_ptr) + b * p.z_batch_stride : nullptr;
-  float* out = static_cast<float*>(p.out_ptr) + b * p.out_batch_stride;
-  const float* Bg = fptr(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride;
-  const float* Cg = fptr(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride;
+  // Rows of channel 0 of the batch (each channel k adds d[k] times its d stride below) and the B/C of group g.
+  const FwdRowPtrs rp = fwd_row_ptrs(p, b, 0, g);
+  const float *u = rp.u, *dl = rp.dl, *z = rp.z, *Bg = rp.Bg, *Cg = rp.Cg;
+  float* out = rp.out;
   const int64_t n_tiles = (L + kCkTile - 1) / kCkTile;
 
   stage_bc_tile<kCkThreads, kCkTile, 0, true>(sBC[0], p, Bg, Cg, 0, vec);

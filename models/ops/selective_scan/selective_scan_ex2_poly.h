@@ -18,24 +18,14 @@
 
 namespace mdqn::ops::detail {
 
-MDQN_SCAN_HOST_DEVICE uint32_t float_bits(float v) {
-#if defined(__CUDA_ARCH__)
-  return __float_as_uint(v);
-#else
-  uint32_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-#endif
-}
-
-MDQN_SCAN_HOST_DEVICE float bits_float(uint32_t b) {
-#if defined(__CUDA_ARCH__)
-  return __uint_as_float(b);
-#else
-  float v;
-  std::memcpy(&v, &b, sizeof v);
-  return v;
-#endif
+// A float's bits as another 4-byte type: memcpy, which nvcc turns into a register move as the host
+// compilers do.
+template <class To, class From>
+MDQN_SCAN_HOST_DEVICE To bit_cast4(From v) {
+  static_assert(sizeof(To) == 4 && sizeof(From) == 4, "4-byte types only");
+  To r;
+  memcpy(&r, &v, 4);
+  return r;
 }
 
 MDQN_SCAN_HOST_DEVICE float ex2_poly(float x) {
@@ -47,7 +37,8 @@ MDQN_SCAN_HOST_DEVICE float ex2_poly(float x) {
   q = fmaf(q, f, 0.24022242426872253f);
   q = fmaf(q, f, 0.6931470036506653f);
   q = fmaf(q, f, 1.f);
-  return bits_float(float_bits(q) + (float_bits(t) << 23));  // unsigned: j < 0 wraps as intended
+  // j (the low mantissa bits of t) into the exponent field; unsigned, so j < 0 wraps as intended.
+  return bit_cast4<float>(bit_cast4<uint32_t>(q) + (bit_cast4<uint32_t>(t) << 23));
 }
 
 }  // namespace mdqn::ops::detail
