@@ -16,7 +16,9 @@
 #include <cstdint>
 #include <cstring>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #define __host__
@@ -37,6 +39,10 @@ inline float2 make_float2(float x, float y) { return {x, y}; }
 inline float4 make_float4(float x, float y, float z, float w) { return {x, y, z, w}; }
 struct uint3 {
   unsigned x = 0, y = 0, z = 0;
+};
+struct dim3 {
+  unsigned x, y, z;
+  dim3(unsigned x_ = 1, unsigned y_ = 1, unsigned z_ = 1) : x(x_), y(y_), z(z_) {}
 };
 
 namespace mdqn::testing::cuda_emu {
@@ -112,6 +118,20 @@ void launch(unsigned grid_x, unsigned grid_y, int threads, Kernel&& kernel) {
     });
   for (auto& th : pool) th.join();
 }
+
+// The launchers' Launch policy (selective_scan_{fwd,bwd}_launch.cuh) that runs each kernel here, so
+// the tests go through the launchers' own instance, grid and vector-mask choices.
+// As StreamLaunch, Params come from the kernel alone.
+struct HostLaunch {
+  template <class... Params>
+  void operator()(const char*, void (*kernel)(Params...), dim3 grid, unsigned threads,
+                  std::decay_t<Params>... args) const {
+    if (grid.z != 1) throw std::logic_error("cuda_emu::HostLaunch: grids are 2-D here");
+    launch(grid.x, grid.y, static_cast<int>(threads), [&] { kernel(args...); });
+  }
+  template <class Kernel>
+  void prefer_shared(Kernel) const {}  // no shared-memory carveout on the CPU
+};
 
 }  // namespace mdqn::testing::cuda_emu
 

@@ -13,10 +13,8 @@
 #include <limits>
 #include <string>
 
-#include "models/ops/selective_scan/selective_scan_bwd_kernel.cuh"
-#include "models/ops/selective_scan/selective_scan_chunked.cuh"
-#include "models/ops/selective_scan/selective_scan_launch.cuh"
-#include "models/ops/selective_scan/selective_scan_rows.cuh"
+#include "models/ops/selective_scan/selective_scan_bwd_launch.cuh"
+#include "models/ops/selective_scan/selective_scan_fwd_launch.cuh"
 #include "models/ops/selective_scan/selective_scan_tensor_params.h"
 #include "tests/models/scan_test_inputs.h"
 #include "tests/models/tensor_checks.h"
@@ -45,63 +43,24 @@ const char* name_of(Fwd k) {
   return names[static_cast<int>(k)];
 }
 
-template <class Cfg>
-void chunked(const SelectiveScanParams& p, int vec) {
-  const int64_t tiles = (p.dim_per_group + Cfg::kRows - 1) / Cfg::kRows;
-  emu::launch(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch), Cfg::kThreads,
-              [&] { kd::scan_fwd_chunked_kernel<Cfg>(p, vec, tiles); });
-}
-
-template <int kN, int kPoly>
-void rows(const SelectiveScanParams& p, int vec) {
-  const int64_t tiles = (p.dim_per_group + kd::kRwThreads - 1) / kd::kRwThreads;
-  emu::launch(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch), kd::kRwThreads,
-              [&] { kd::scan_fwd_rows_kernel<kN, kPoly>(p, vec, tiles); });
-}
-
-// One forward as launch_fwd_f32 would launch it (same vec mask, grids and instances), into an output
-// poisoned with NaN so that any element left unwritten shows.
+// One forward through launch_fwd_f32's own launch sequence (run_fwd_f32: its instances, grids and
+// vec mask) with kernel k forced, into an output poisoned with NaN so that any element left unwritten
+// shows.
 torch::Tensor run_emulated(Fwd k, const Inputs& in, bool softplus) {
+  using mdqn::ops::cuda::FwdKernel;
   const torch::Tensor out = torch::full(in.u.sizes(), std::numeric_limits<float>::quiet_NaN());
-  const SelectiveScanParams p = params_of(in, out, softplus);
-  int vec = kd::vec_mask(p);
-  if (k != Fwd::kSequential && kd::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride))
-    vec |= kd::kVecOut;
-  const bool poly = k == Fwd::kRowsPoly;
-  switch (k) {
-    case Fwd::kChunked0:
-      chunked<kd::CkCfg0>(p, vec);
-      break;
-    case Fwd::kChunked1:
-      chunked<kd::CkCfg1>(p, vec);
-      break;
-    case Fwd::kChunked2:
-      chunked<kd::CkCfg2>(p, vec);
-      break;
-    case Fwd::kRows:
-    case Fwd::kRowsPoly:
-      if (p.dstate <= 4)
-        rows<4, 0>(p, vec);
-      else if (p.dstate <= 8)
-        poly ? rows<8, 2>(p, vec) : rows<8, 0>(p, vec);
-      else
-        poly ? rows<16, 3>(p, vec) : rows<16, 0>(p, vec);
-      break;
-    case Fwd::kSequential: {
-      const mdqn::ops::cuda::ScanGeometry g = mdqn::ops::cuda::scan_geometry(p);
-      kd::geometry_switch(g, [&](auto w, auto s) {
-        constexpr int W = decltype(w)::value, S = decltype(s)::value, KT = kd::fwd_chunk_for(S);
-        emu::launch(kd::fwd_blocks(p, g), 1, mdqn::ops::cuda::kScanThreads,
-                    [&] { kd::scan_fwd_kernel<W, S, KT, false>(p, vec, nullptr, (p.seqlen + KT - 1) / KT); });
-      });
-      break;
-    }
-  }
+  kd::FwdChoice c;
+  c.kernel = k == Fwd::kSequential ? FwdKernel::kSequential
+             : k == Fwd::kRows || k == Fwd::kRowsPoly ? FwdKernel::kRows
+                                                      : FwdKernel::kChunked;
+  c.chunked_variant = k == Fwd::kChunked1 ? 1 : k == Fwd::kChunked2 ? 2 : 0;
+  c.rows_poly = k == Fwd::kRowsPoly;
+  kd::run_fwd_f32(params_of(in, out, softplus), c, emu::HostLaunch{});
   return out;
 }
 
-// The backward as launch_bwd_f32 launches it: checkpoint pass (more than one register chunk),
-// gradient pass, then the reductions over a group's blocks and over the batch. Gradients start as NaN.
+// The backward through launch_bwd_f32's own launch sequence (run_bwd_f32: checkpoint pass, gradient
+// pass, the reductions over a group's blocks and over the batch). Gradients start as NaN.
 std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tensor& dout, bool softplus) {
   namespace mc = mdqn::ops::cuda;
   const torch::Tensor out = torch::empty(in.u.sizes());  // the backward reads no forward output
@@ -135,26 +94,7 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   ws.dA_part = dA_part.data_ptr<float>();
   ws.dD_part = p.dD_ptr ? dD_part.data_ptr<float>() : nullptr;
   ws.ddelta_bias_part = p.ddelta_bias_ptr ? ddb_part.data_ptr<float>() : nullptr;
-  int vec = kd::vec_mask(p);
-  if (kd::row_vec_ok(p.dout_ptr, p.dout_l_stride, p.dout_batch_stride, p.dout_d_stride)) vec |= kd::kVecDout;
-  const mc::ScanGeometry g = mc::scan_geometry(p);
-  kd::geometry_switch(g, [&](auto w, auto s) {
-    constexpr int W = decltype(w)::value, S = decltype(s)::value;
-    if (g.n_chunks > 1)
-      emu::launch(kd::fwd_blocks(p, g), 1, mc::kScanThreads,
-                  [&] { kd::scan_fwd_kernel<W, S, kd::chunk_for(S), true>(p, vec, ws.states, g.n_chunks); });
-    emu::launch(static_cast<unsigned>(p.ngroups * g.tiles_per_group), static_cast<unsigned>(p.batch), mc::kScanThreads,
-                [&] { kd::scan_bwd_kernel<W, S>(p, vec, g.n_chunks, g.tiles_per_group, ws); });
-  });
-  const auto blocks = [](int64_t n) { return static_cast<unsigned>(std::min<int64_t>((n + 255) / 256, 4096)); };
-  if (g.tiles_per_group > 1) {
-    const int64_t outer = p.batch * p.ngroups, inner = p.dstate * p.seqlen;
-    emu::launch(blocks(2 * outer * inner), 1, 256, [&] {
-      kd::reduce_tiles_kernel(ws.dB_part, ws.dC_part, dB.data_ptr<float>(), dC.data_ptr<float>(), outer,
-                              g.tiles_per_group, inner);
-    });
-  }
-  emu::launch(blocks(p.dim * p.dstate + 2 * p.dim), 1, 256, [&] { kd::reduce_batch_kernel(p, ws); });
+  kd::run_bwd_f32(p, ws, emu::HostLaunch{});
   return {du, ddelta, dA, dB.view(in.B.sizes()), dC.view(in.C.sizes()), dD, dz, ddb};
 }
 

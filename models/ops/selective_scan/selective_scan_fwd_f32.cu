@@ -2,12 +2,11 @@
 // regime) run the per-row sequential kernel of selective_scan_kernel.cuh; long ones with N <= 16 the
 // one-thread-per-row kernel of selective_scan_rows.cuh when there are rows enough to fill the GPU
 // (once kRowsFwdByDefault is on), else the time-parallel chunked kernel of selective_scan_chunked.cuh.
+// This file makes the choice; selective_scan_fwd_launch.cuh launches it.
 #include <cstdlib>
 #include <cstring>
 
-#include "models/ops/selective_scan/selective_scan_chunked.cuh"
-#include "models/ops/selective_scan/selective_scan_launch.cuh"
-#include "models/ops/selective_scan/selective_scan_rows.cuh"
+#include "models/ops/selective_scan/selective_scan_fwd_launch.cuh"
 
 namespace mdqn::ops::cuda {
 
@@ -26,28 +25,6 @@ FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count) {
 }
 
 namespace {
-
-// The chunked kernel for mapping Cfg; blocks of one (batch, group) never span two groups.
-template <class Cfg>
-void launch_chunked(const SelectiveScanParams& p, int vec, CUstream_st* stream) {
-  static const bool carveout = [] {  // 3-4 blocks per SM need most of the SM's memory as shared
-    if (Cfg::kMinBlocks > 2)
-      cudaFuncSetAttribute(detail::scan_fwd_chunked_kernel<Cfg>, cudaFuncAttributePreferredSharedMemoryCarveout,
-                           cudaSharedmemCarveoutMaxShared);
-    return true;
-  }();
-  (void)carveout;
-  const int64_t tiles = (p.dim_per_group + Cfg::kRows - 1) / Cfg::kRows;
-  const dim3 grid(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch));
-  detail::scan_fwd_chunked_kernel<Cfg><<<grid, Cfg::kThreads, 0, stream>>>(p, vec, tiles);
-}
-
-template <int kN, int kPoly>
-void launch_rows(const SelectiveScanParams& p, int vec, CUstream_st* stream) {
-  const int64_t tiles = (p.dim_per_group + detail::kRwThreads - 1) / detail::kRwThreads;
-  const dim3 grid(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch));
-  detail::scan_fwd_rows_kernel<kN, kPoly><<<grid, detail::kRwThreads, 0, stream>>>(p, vec, tiles);
-}
 
 // The current device's SM count, asked once per device.
 int current_sm_count() {
@@ -74,38 +51,8 @@ bool rows_fwd_poly() {
 }
 
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
-  if (p.batch * p.dim == 0 || p.seqlen == 0) return;
-  int vec = detail::vec_mask(p);
-  const FwdKernel kernel = fwd_kernel_for(p, current_sm_count());
-  // The rows and chunked kernels store 16-byte vectors of out where its rows allow.
-  if (kernel != FwdKernel::kSequential &&
-      detail::row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride))
-    vec |= detail::kVecOut;
-  if (kernel == FwdKernel::kRows) {
-    const bool poly = rows_fwd_poly();
-    if (p.dstate <= 4) launch_rows<4, 0>(p, vec, stream);
-    else if (p.dstate <= 8) poly ? launch_rows<8, 2>(p, vec, stream) : launch_rows<8, 0>(p, vec, stream);
-    else poly ? launch_rows<16, 3>(p, vec, stream) : launch_rows<16, 0>(p, vec, stream);
-    detail::check_launch("scan_fwd_rows_kernel");
-    return;
-  }
-  if (kernel == FwdKernel::kChunked) {
-    switch (chunked_fwd_variant()) {
-      case 1: launch_chunked<detail::CkCfg1>(p, vec, stream); break;
-      case 2: launch_chunked<detail::CkCfg2>(p, vec, stream); break;
-      default: launch_chunked<detail::CkCfg0>(p, vec, stream); break;
-    }
-    detail::check_launch("scan_fwd_chunked_kernel");
-    return;
-  }
-  const ScanGeometry g = scan_geometry(p);
-  detail::geometry_switch(g, [&](auto w, auto s) {
-    constexpr int W = decltype(w)::value, S = decltype(s)::value;
-    constexpr int KT = detail::fwd_chunk_for(S);
-    detail::scan_fwd_kernel<W, S, KT, false>
-        <<<detail::fwd_blocks(p, g), kScanThreads, 0, stream>>>(p, vec, nullptr, (p.seqlen + KT - 1) / KT);
-  });
-  detail::check_launch("scan_fwd_kernel");
+  const detail::FwdChoice choice{fwd_kernel_for(p, current_sm_count()), chunked_fwd_variant(), rows_fwd_poly()};
+  detail::run_fwd_f32(p, choice, detail::StreamLaunch{stream});
 }
 
 }  // namespace mdqn::ops::cuda

@@ -1,7 +1,7 @@
 #pragma once
 // Host-side helpers of the selective-scan launchers: the (lanes, states per lane) switch that turns
-// the runtime geometry into kernel template arguments, the 16-byte-load eligibility mask and the
-// launch error check.
+// the runtime geometry into kernel template arguments, the 16-byte-load eligibility mask, and the
+// Launch policy that runs kernels on a stream with the launch error checked.
 #if !defined(MDQN_CUDA_HOST_EMULATION)  // tests/models/cuda_host_emulation.h stands in for CUDA
 #include <cuda_runtime.h>
 #endif
@@ -59,6 +59,25 @@ inline void check_launch(const char* what) {
     throw std::runtime_error(std::string("selective_scan CUDA: launching ") + what + " failed: " +
                              cudaGetErrorString(e));
 }
+
+// The Launch policy of the launchers (selective_scan_{fwd,bwd}_launch.cuh): each kernel on `stream`,
+// its launch error checked. tests/models/cuda_host_emulation.h has the host-threads one. Params come
+// from the kernel alone (decay_t<Params>, already decayed, is a non-deduced context), so the
+// arguments convert to its parameters as a call would: a backward params struct to the forward's,
+// nullptr to float*.
+struct StreamLaunch {
+  CUstream_st* stream;
+  template <class... Params>
+  void operator()(const char* name, void (*kernel)(Params...), dim3 grid, unsigned threads,
+                  std::decay_t<Params>... args) const {
+    kernel<<<grid, threads, 0, stream>>>(args...);
+    check_launch(name);
+  }
+  template <class... Params>
+  void prefer_shared(void (*kernel)(Params...)) const {
+    cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, cudaSharedmemCarveoutMaxShared);
+  }
+};
 #endif
 
 inline unsigned fwd_blocks(const SelectiveScanParams& p, const ScanGeometry& g) {
