@@ -201,7 +201,8 @@ kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
     # grep reads the files itself: `cat ... | grep -q` under pipefail fails at random when grep exits
     # on the match before cat has written the rest (cat dies of SIGPIPE; CI of stop 19 hit this).
     grep -qs "resuming .* at step" "$sweep_dir/runs/$run/"{train,stdout}.log &&
-      ok "retry resumed from the checkpoint" || bad "no resume in $sweep_dir/runs/$run/{train,stdout}.log"
+      ok "retry resumed from the checkpoint" ||
+      bad "no resume in $sweep_dir/runs/$run/{train,stdout}.log; they end: $(tail -n 4 "$sweep_dir/runs/$run/"{train,stdout}.log 2>&1)"
   fi
   [[ $(grep -c " ok on node " "$work/kill.log") -eq 4 ]] && ok "each run reported done once" || bad "$(cat "$work/kill.log")"
   compare "$work/local" "$sweep_dir" && ok "results after the $what kill equal the local runner's" ||
