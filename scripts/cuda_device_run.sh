@@ -22,6 +22,21 @@ eval "$(bash .device-debs/unpack-debs.sh .device-debs)"
 nvidia-smi --query-gpu=name,memory.total,driver_version,clocks.sm --format=csv 2>&1
 python3 -c 'import torch; print("torch", torch.__version__, "cuda", torch.version.cuda)' 2>&1
 build="$root/build-gpu"
+# MDQN_PREBUILT=<dir>: binaries built on a CPU machine against the same pip torch by
+# scripts/cuda_prebuild.sh (dir/mdqn, dir/tests/models/mdqn_models_tests), carried with the tree.
+# They save the build's device time; if they do not load here, the script builds as usual.
+prebuilt=0
+if [[ -n "${MDQN_PREBUILT:-}" ]] && ! has pong; then
+  torch_lib="$(python3 -c 'import os, torch; print(os.path.join(os.path.dirname(torch.__file__), "lib"))')"
+  export LD_LIBRARY_PATH="$torch_lib:$LD_LIBRARY_PATH"
+  if "$MDQN_PREBUILT/mdqn" --help >"$out/prebuilt.log" 2>&1 &&
+     "$MDQN_PREBUILT/tests/models/mdqn_models_tests" --list-tests "[cuda]" >>"$out/prebuilt.log" 2>&1; then
+    build="$(cd "$MDQN_PREBUILT" && pwd)"; prebuilt=1
+    echo "using the prebuilt binaries in $build"
+  else
+    echo "prebuilt binaries in $MDQN_PREBUILT do not run here; building:"; tail -3 "$out/prebuilt.log"
+  fi
+fi
 ale_flags=(-DMDQN_WITH_ALE=OFF)
 if has pong; then
   # That machine has no registry: ale-py 0.12 (ALE + ROMs) comes as a cp312 wheel in .whl, installed
@@ -41,11 +56,11 @@ if has pong; then
              -DCMAKE_EXE_LINKER_FLAGS="-Wl,--no-as-needed -L$(python3 -c 'import sysconfig; print(sysconfig.get_config_var("LIBDIR"))') -lpython3.12")
   export MDQN_PYTHON_SITE_PACKAGES="/tmp/site:$(python3 -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
 fi
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMAKE_PREFIX_PATH" \
+((prebuilt)) || cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMAKE_PREFIX_PATH" \
   -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_CUDA_ARCHITECTURES=90 "${ale_flags[@]}" \
   >"$out/configure.log" 2>&1 ||
   { tail -40 "$out/configure.log"; exit 1; }
-grep -E "CUDA ops|LibTorch |ALE" "$out/configure.log"
+((prebuilt)) || grep -E "CUDA ops|LibTorch |ALE" "$out/configure.log"
 
 if has probe; then  # for the Pong stage: embeddable CPython, pybind11, OpenCV C++ on this machine?
   python3 -c 'import sys, sysconfig as s; print(sys.version, sys.base_prefix, s.get_config_var("INCLUDEPY"), s.get_config_var("LIBDIR"), s.get_config_var("LDLIBRARY"))'
@@ -54,7 +69,8 @@ if has probe; then  # for the Pong stage: embeddable CPython, pybind11, OpenCV C
   python3 -m pybind11 --cmakedir 2>&1; python3 -c 'import cv2, numpy; print("cv2", cv2.__version__, "numpy", numpy.__version__)' 2>&1
   ls /usr/include/opencv4 /usr/lib/x86_64-linux-gnu/libopencv_core* 2>&1 | head -3; grep PRETTY /etc/os-release
 fi
-if has tests && has bench; then  # one build of both: the library's objects are shared
+if ((prebuilt)); then :
+elif has tests && has bench; then  # one build of both: the library's objects are shared
   box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn >"$out/build_tests.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
 elif has tests || has sanitize; then
@@ -80,7 +96,7 @@ if has sanitize; then
     tail -3 "$out/${tool}_chunked.log"
   done
 fi
-if has bench || has train || has pong; then
+if ((!prebuilt)) && { has bench || has train || has pong; }; then
   box 400 ninja -C "$build" -j 16 -k 0 mdqn >"$out/build_mdqn.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_mdqn.log" | head -30; }
 fi
