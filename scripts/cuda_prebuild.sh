@@ -15,6 +15,8 @@ build="$root/build-prebuild/build"
 dest="$root/.gpu-prebuilt"
 export CUDACXX="${CUDACXX:-/usr/local/cuda/bin/nvcc}"
 [[ -x "$CUDACXX" ]] || { echo "cuda_prebuild: no nvcc at $CUDACXX (set CUDACXX)" >&2; exit 1; }
+# Without a GPU to detect, torch's CMake adds its default arch list, whose compute_50 nvcc 13 rejects.
+export TORCH_CUDA_ARCH_LIST="${TORCH_CUDA_ARCH_LIST:-9.0}"
 
 if [[ ! -f "$cache/torch/share/cmake/Torch/TorchConfig.cmake" ]]; then
   mkdir -p "$cache"
