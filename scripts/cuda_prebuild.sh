@@ -27,11 +27,20 @@ if [[ ! -f "$cache/torch/share/cmake/Torch/TorchConfig.cmake" ]]; then
 fi
 grep -E "^(__version__|cuda)" "$cache/torch/version.py"
 
+# The carried Debian packages (.device-debs, shared/gpu/fetch-debs.sh), unpacked here as the GPU
+# machine unpacks them: with spdlog's and fmt's headers outside /usr/include, CMake puts them on the
+# command line ahead of torch's bundled fmt 12, which Debian's spdlog cannot compile with.
+deps="$root/build-prebuild/deps"
+compgen -G "$root/.device-debs/*.deb" >/dev/null ||
+  { echo "cuda_prebuild: no .device-debs/*.deb (bash shared/gpu/fetch-debs.sh .device-debs)" >&2; exit 1; }
+mkdir -p "$deps"
+for f in "$root"/.device-debs/*.deb; do dpkg -x "$f" "$deps"; done
+
 # The torch folder first in the prefix path: a system LibTorch (Debian's libtorch-dev) must not be
 # found instead. --allow-shlib-undefined: the wheel's CUDA libraries (cuDNN, NCCL, ...) are not
 # here; the GPU machine resolves them at run time.
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  "-DCMAKE_PREFIX_PATH=$cache/torch;$cache/torch/share/cmake" \
+  "-DCMAKE_PREFIX_PATH=$cache/torch;$cache/torch/share/cmake;$deps/usr" \
   -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_WITH_ALE=OFF -DMDQN_CUDA_ARCHITECTURES=90 \
   -DCMAKE_EXE_LINKER_FLAGS=-Wl,--allow-shlib-undefined >"$root/build-prebuild/configure.log" 2>&1 ||
   { tail -30 "$root/build-prebuild/configure.log"; exit 1; }
