@@ -28,7 +28,9 @@ build="$root/build-gpu"
 prebuilt=0
 if [[ -n "${MDQN_PREBUILT:-}" ]] && ! has pong; then
   torch_lib="$(python3 -c 'import os, torch; print(os.path.join(os.path.dirname(torch.__file__), "lib"))')"
-  export LD_LIBRARY_PATH="$torch_lib:$LD_LIBRARY_PATH"
+  # pip's CUDA runtime libraries (nvidia/cu13/lib, nvidia/*/lib), which torch finds through its RPATH
+  nv_libs="$(python3 -c 'import glob, os, torch; s = os.path.dirname(os.path.dirname(torch.__file__)); print(":".join(glob.glob(s + "/nvidia/*/lib") + glob.glob(s + "/nvidia/cu*/lib")))')"
+  export LD_LIBRARY_PATH="$torch_lib:${nv_libs:+$nv_libs:}$LD_LIBRARY_PATH"
   if "$MDQN_PREBUILT/mdqn" --help >"$out/prebuilt.log" 2>&1 &&
      "$MDQN_PREBUILT/tests/models/mdqn_models_tests" --list-tests "[cuda]" >>"$out/prebuilt.log" 2>&1; then
     build="$(cd "$MDQN_PREBUILT" && pwd)"; prebuilt=1
