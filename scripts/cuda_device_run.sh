@@ -27,10 +27,10 @@ build="$root/build-gpu"
 # They save the build's device time; if they do not load here, the script builds as usual.
 prebuilt=0
 if [[ -n "${MDQN_PREBUILT:-}" ]] && ! has pong; then
-  torch_lib="$(python3 -c 'import os, torch; print(os.path.join(os.path.dirname(torch.__file__), "lib"))')"
-  # pip's CUDA runtime libraries (nvidia/cu13/lib, nvidia/*/lib), which torch finds through its RPATH
-  nv_libs="$(python3 -c 'import glob, os, torch; s = os.path.dirname(os.path.dirname(torch.__file__)); print(":".join(glob.glob(s + "/nvidia/*/lib") + glob.glob(s + "/nvidia/cu*/lib")))')"
-  export LD_LIBRARY_PATH="$torch_lib:${nv_libs:+$nv_libs:}$LD_LIBRARY_PATH"
+  # torch/lib, and pip's CUDA runtime libraries (nvidia/*/lib, e.g. nvidia/cu13/lib), which torch
+  # finds through its RPATH but the binaries, which need libcudart themselves, do not.
+  torch_libs="$(python3 -c 'import glob, os, torch; t = os.path.dirname(torch.__file__); print(":".join([t + "/lib"] + glob.glob(os.path.dirname(t) + "/nvidia/*/lib")))')"
+  export LD_LIBRARY_PATH="$torch_libs:$LD_LIBRARY_PATH"
   if "$MDQN_PREBUILT/mdqn" --help >"$out/prebuilt.log" 2>&1 &&
      "$MDQN_PREBUILT/tests/models/mdqn_models_tests" --list-tests "[cuda]" >>"$out/prebuilt.log" 2>&1; then
     build="$(cd "$MDQN_PREBUILT" && pwd)"; prebuilt=1
@@ -58,11 +58,13 @@ if has pong; then
              -DCMAKE_EXE_LINKER_FLAGS="-Wl,--no-as-needed -L$(python3 -c 'import sysconfig; print(sysconfig.get_config_var("LIBDIR"))') -lpython3.12")
   export MDQN_PYTHON_SITE_PACKAGES="/tmp/site:$(python3 -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
 fi
-((prebuilt)) || cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMAKE_PREFIX_PATH" \
-  -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_CUDA_ARCHITECTURES=90 "${ale_flags[@]}" \
-  >"$out/configure.log" 2>&1 ||
-  { tail -40 "$out/configure.log"; exit 1; }
-((prebuilt)) || grep -E "CUDA ops|LibTorch |ALE" "$out/configure.log"
+if ((!prebuilt)); then
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$CMAKE_PREFIX_PATH" \
+    -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_CUDA_ARCHITECTURES=90 "${ale_flags[@]}" \
+    >"$out/configure.log" 2>&1 ||
+    { tail -40 "$out/configure.log"; exit 1; }
+  grep -E "CUDA ops|LibTorch |ALE" "$out/configure.log"
+fi
 
 if has probe; then  # for the Pong stage: embeddable CPython, pybind11, OpenCV C++ on this machine?
   python3 -c 'import sys, sysconfig as s; print(sys.version, sys.base_prefix, s.get_config_var("INCLUDEPY"), s.get_config_var("LIBDIR"), s.get_config_var("LDLIBRARY"))'
