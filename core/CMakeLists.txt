@@ -9,6 +9,7 @@ add_library(mdqn_core
   config_yaml_replay.cpp
   experiment_config.cpp
   checkpoint.cpp
+  file_tree.cpp
   flat_optimizer.cpp
   learner.cpp
   logging.cpp

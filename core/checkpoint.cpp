@@ -9,6 +9,7 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include "core/file_tree.h"
 #include "core/run_files.h"
 
 namespace mdqn::core {
@@ -58,7 +59,7 @@ void save_checkpoint(const std::string& run_dir, const TrainerState& state, mode
   const fs::path dir = fs::path(run_dir) / "checkpoint";
   const fs::path fresh = fs::path(run_dir) / "checkpoint.new";
   const fs::path old = fs::path(run_dir) / "checkpoint.old";
-  fs::remove_all(fresh);
+  remove_tree(fresh.string());
   fs::create_directories(fresh);
   torch::save(online, (fresh / "online.pt").string());
   torch::save(target, (fresh / "target.pt").string());
@@ -74,15 +75,15 @@ void save_checkpoint(const std::string& run_dir, const TrainerState& state, mode
   for (const char* f : {"online.pt", "target.pt", "optimizer.pt", "replay.bin", kTorchRng}) sync_path((fresh / f).string());
   write_file_atomic((fresh / "state.txt").string(), state_text(state));
   sync_path(fresh.string());
-  fs::remove_all(old);
+  remove_tree(old.string());
   if (fs::exists(dir)) fs::rename(dir, old);
   fs::rename(fresh, dir);
-  fs::remove_all(old);
+  remove_tree(old.string());
   sync_path(run_dir);
 }
 
 void remove_checkpoints(const std::string& run_dir) {
-  for (const char* d : {"checkpoint", "checkpoint.new", "checkpoint.old"}) fs::remove_all(fs::path(run_dir) / d);
+  for (const char* d : {"checkpoint", "checkpoint.new", "checkpoint.old"}) remove_tree((fs::path(run_dir) / d).string());
 }
 
 bool load_checkpoint(const std::string& run_dir, TrainerState& state, models::QNetwork& online,

@@ -75,7 +75,7 @@ const char* MetricsCsv::header() {
   return "step,episode,episode_return,smoothed_return,episode_length,td_loss,smoothed_td_loss,epsilon,beta,sps";
 }
 
-MetricsCsv::MetricsCsv(std::string path) : path_(std::move(path)) {
+MetricsCsv::MetricsCsv(std::string path, double flush_seconds) : path_(std::move(path)), flush_seconds_(flush_seconds) {
   if (!fs::exists(path_) || fs::file_size(path_) == 0) {
     std::ofstream f(path_, std::ios::trunc);
     if (!f) throw std::runtime_error("cannot write " + path_);
@@ -92,7 +92,8 @@ void MetricsCsv::append(const EpisodeRow& r) {
   if (std::isfinite(r.smoothed_td_loss)) os << r.smoothed_td_loss;
   os << ',' << r.epsilon << ',' << r.beta << ',' << std::setprecision(6) << r.sps << '\n';
   pending_ += os.str();
-  if (pending_.size() > (1 << 16)) flush();
+  const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_flush_).count();
+  if (pending_.size() > (1 << 16) || since >= flush_seconds_) flush();
 }
 
 void MetricsCsv::flush() {
@@ -101,6 +102,7 @@ void MetricsCsv::flush() {
   if (!f) throw std::runtime_error("cannot append to " + path_);
   f << pending_;
   pending_.clear();
+  last_flush_ = std::chrono::steady_clock::now();
 }
 
 void MetricsCsv::truncate_after(const std::string& path, int64_t step) {

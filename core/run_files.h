@@ -1,5 +1,6 @@
 #pragma once
 // Files of a run directory (architecture.md §3.4): atomic writes, summary.json, the metrics CSV.
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -34,11 +35,14 @@ struct EpisodeRow {
   double epsilon = 0, beta = 0, sps = 0;
 };
 
-/// Appends rows to <run>/metrics.csv (CleanRL-style column names; header written once).
+/// Appends rows to <run>/metrics.csv (CleanRL-style column names; header written once). Rows are
+/// buffered and written once `flush_seconds` have passed since the last write (or at 64 KiB), so a
+/// run that is killed keeps its curve up to then; a resume drops the rows past its checkpoint
+/// (truncate_after).
 class MetricsCsv {
  public:
   static const char* header();
-  explicit MetricsCsv(std::string path);
+  explicit MetricsCsv(std::string path, double flush_seconds = 10.0);
   void append(const EpisodeRow& row);
   void flush();
   /// Keeps only the header and rows with step <= `step` (used on resume from a checkpoint).
@@ -46,7 +50,9 @@ class MetricsCsv {
 
  private:
   std::string path_;
+  double flush_seconds_;
   std::string pending_;
+  std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace mdqn::core

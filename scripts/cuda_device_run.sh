@@ -31,8 +31,10 @@ if [[ -n "${MDQN_PREBUILT:-}" ]] && ! has pong; then
   # finds through its RPATH but the binaries, which need libcudart themselves, do not.
   torch_libs="$(python3 -c 'import glob, os, torch; t = os.path.dirname(torch.__file__); print(":".join([t + "/lib"] + glob.glob(os.path.dirname(t) + "/nvidia/*/lib")))')"
   export LD_LIBRARY_PATH="$torch_libs:$LD_LIBRARY_PATH"
+  # Catch2 2.x exits with the number of tests --list-tests found, so its output is checked instead.
   if "$MDQN_PREBUILT/mdqn" --help >"$out/prebuilt.log" 2>&1 &&
-     "$MDQN_PREBUILT/tests/models/mdqn_models_tests" --list-tests "[cuda]" >>"$out/prebuilt.log" 2>&1; then
+     { "$MDQN_PREBUILT/tests/models/mdqn_models_tests" --list-tests "[cuda]" >>"$out/prebuilt.log" 2>&1;
+       grep -qE "^[1-9][0-9]* matching test cases" "$out/prebuilt.log"; }; then
     build="$(cd "$MDQN_PREBUILT" && pwd)"; prebuilt=1
     echo "using the prebuilt binaries in $build"
   else

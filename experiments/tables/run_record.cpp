@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/file_tree.h"
 #include "experiments/tables/json_value.h"
 
 namespace mdqn::experiments {
@@ -76,10 +77,10 @@ SweepRuns load_sweep_runs(const std::string& sweep_dir, bool allow_incomplete) {
                              "), not found");
   }
   std::vector<fs::path> dirs;
-  for (const auto& entry : fs::directory_iterator(runs_dir)) {
-    if (entry.is_directory()) dirs.push_back(entry.path());
-  }
-  std::sort(dirs.begin(), dirs.end());
+  // core::list_directory rather than std::filesystem iteration: see core/file_tree.h.
+  for (const std::string& name : core::list_directory(runs_dir.string())) {
+    if (core::is_directory_path((runs_dir / name).string())) dirs.push_back(runs_dir / name);
+  }  // sorted by name
   if (dirs.empty()) throw std::runtime_error(runs_dir.string() + ": expected at least one run directory, found none");
   SweepRuns out;
   for (const fs::path& d : dirs) {

@@ -55,3 +55,29 @@ TEST_CASE("Run files: metrics CSV is cut back to a checkpoint step, torn lines d
   s << f.rdbuf();
   CHECK(s.str() == std::string(mdqn::core::MetricsCsv::header()) + "\n10,0,1,1,10,,,1,0.4,100\n20,1,2,1.1,10,0.5,0.5,0.9,0.4,100\n");
 }
+
+TEST_CASE("Run files: metrics rows reach the file once flush_seconds have passed, without a flush() call",
+          "[core][run_files]") {
+  mdqn::testing::TempDir dir;
+  const auto p = (dir.path() / "metrics.csv").string();
+  auto lines = [&] {
+    std::ifstream f(p);
+    std::string line;
+    int n = 0;
+    while (std::getline(f, line)) ++n;
+    return n;
+  };
+  mdqn::core::EpisodeRow row;
+  row.step = 10;
+  {
+    mdqn::core::MetricsCsv buffered(p, 3600.0);
+    buffered.append(row);
+    CHECK(lines() == 1);  // header only: the row waits in the buffer
+    buffered.flush();
+    CHECK(lines() == 2);
+  }
+  mdqn::core::MetricsCsv immediate(p, 0.0);  // a killed run keeps every row written so far
+  row.step = 20;
+  immediate.append(row);
+  CHECK(lines() == 3);
+}
