@@ -23,11 +23,11 @@ else
 fi
 
 # The pip LibTorch exports its own copy of std::filesystem; its remove_all and directory iterators
-# crash a binary linked against it (core/file_tree.h). The library code uses core::remove_tree and
-# core::list_directory instead; this keeps it so (tests, which use std::filesystem, are not scanned).
-echo "== no std::filesystem directory iteration in the library =="
+# crash a binary linked against it (core/file_tree.h). The code and its tests use core::remove_tree,
+# core::list_directory or nftw instead; this keeps them so.
+echo "== no std::filesystem directory iteration =="
 if grep -rnE "remove_all|directory_iterator" --include=*.cpp --include=*.h --include=*.cuh \
-     core envs models replay experiments | grep -v "^core/file_tree\."; then
+     core envs models replay experiments tests | grep -v "^core/file_tree\."; then
   echo "use core::remove_tree / core::list_directory (core/file_tree.h) instead of the lines above"; exit 1
 fi
 

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/file_tree.h"
 #include "tests/support/temp_dir.h"
 
-namespace fs = std::filesystem;
 
 TEST_CASE("Run files: atomic writes leave no temporary file behind", "[core][run_files]") {
   mdqn::testing::TempDir dir;
@@ -19,12 +19,7 @@ TEST_CASE("Run files: atomic writes leave no temporary file behind", "[core][run
   std::stringstream s;
   s << f.rdbuf();
   CHECK(s.str() == "two");
-  int entries = 0;
-  for (const auto& e : fs::directory_iterator(dir.path())) {
-    (void)e;
-    ++entries;
-  }
-  CHECK(entries == 1);
+  CHECK(mdqn::core::list_directory(dir.path().string()) == std::vector<std::string>{"summary.json"});
   CHECK_THROWS_WITH(mdqn::core::write_file_atomic((dir.path() / "no" / "x").string(), "t"), Catch::Contains("cannot write"));
 }
 

@@ -1,5 +1,8 @@
 #pragma once
 // A temporary directory removed at scope exit, and a helper writing files into it.
+#include <ftw.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -14,9 +17,11 @@ class TempDir {
     path_ = std::filesystem::temp_directory_path() / ("mdqn-test-" + std::to_string(rd()) + std::to_string(rd()));
     std::filesystem::create_directories(path_);
   }
+  // nftw, not std::filesystem's recursive removal: test binaries linked against the pip LibTorch
+  // resolve that to torch's own copy, which crashed on non-empty folders (core/file_tree.h).
   ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
+    ::nftw(path_.c_str(), [](const char* p, const struct stat*, int, struct FTW*) { return ::remove(p); }, 16,
+           FTW_DEPTH | FTW_PHYS);
   }
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
