@@ -21,7 +21,8 @@ target_link_libraries(mdqn_config_fuzz PRIVATE yaml-cpp::yaml-cpp mdqn::envs)
 
 add_executable(mdqn_summary_fuzz summary_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/experiments/tables/json_value.cpp
-  ${PROJECT_SOURCE_DIR}/experiments/tables/run_record.cpp)
+  ${PROJECT_SOURCE_DIR}/experiments/tables/run_record.cpp
+  ${PROJECT_SOURCE_DIR}/core/file_tree.cpp)  # load_sweep_runs lists the runs folder with it
 target_include_directories(mdqn_summary_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 
 foreach(t mdqn_config_fuzz mdqn_summary_fuzz)
