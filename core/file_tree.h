@@ -6,8 +6,8 @@
 // std::filesystem::remove_all and the directory iterators to torch's copy, whose internals differ
 // from the libstdc++ the binary was compiled with; on a GPU machine `mdqn train` died with SIGSEGV
 // (a call through address 0) in the first remove_all of a non-empty checkpoint folder. Functions
-// without directory iteration (exists, rename, create_directories) were not affected there and
-// stay on std::filesystem.
+// without directory iteration (exists, is_directory, rename, create_directories) were not affected
+// there and stay on std::filesystem.
 #include <string>
 #include <vector>
 
@@ -21,8 +21,5 @@ void remove_tree(const std::string& path);
 /// The names of the entries of folder `path` (without "." and ".."), sorted. Throws
 /// std::runtime_error naming the folder if it cannot be read.
 std::vector<std::string> list_directory(const std::string& path);
-
-/// True when `path` is a folder (following a symbolic link), false when it is anything else or missing.
-bool is_directory_path(const std::string& path);
 
 }  // namespace mdqn::core

@@ -79,7 +79,7 @@ SweepRuns load_sweep_runs(const std::string& sweep_dir, bool allow_incomplete) {
   std::vector<fs::path> dirs;
   // core::list_directory rather than std::filesystem iteration: see core/file_tree.h.
   for (const std::string& name : core::list_directory(runs_dir.string())) {
-    if (core::is_directory_path((runs_dir / name).string())) dirs.push_back(runs_dir / name);
+    if (fs::is_directory(runs_dir / name)) dirs.push_back(runs_dir / name);
   }  // sorted by name
   if (dirs.empty()) throw std::runtime_error(runs_dir.string() + ": expected at least one run directory, found none");
   SweepRuns out;

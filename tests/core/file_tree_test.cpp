@@ -8,7 +8,6 @@
 #include "tests/support/temp_dir.h"
 
 namespace fs = std::filesystem;
-using mdqn::core::is_directory_path;
 using mdqn::core::list_directory;
 using mdqn::core::remove_tree;
 
@@ -45,9 +44,6 @@ TEST_CASE("File tree: list_directory gives sorted names without dot entries; err
   const auto runs = (dir.path() / "runs").string();
   CHECK(list_directory(runs) == std::vector<std::string>{"a_run", "b_run", "notes.txt"});
   CHECK(list_directory((dir.path() / "runs" / "a_run").string()).empty());
-  CHECK(is_directory_path(runs + "/a_run"));
-  CHECK_FALSE(is_directory_path(runs + "/notes.txt"));
-  CHECK_FALSE(is_directory_path(runs + "/missing"));
   CHECK_THROWS_WITH(list_directory(runs + "/missing"), Catch::Contains("cannot read folder " + runs + "/missing") &&
                                                            Catch::Contains("No such file"));
   CHECK_THROWS_WITH(list_directory(runs + "/notes.txt"), Catch::Contains("cannot read folder " + runs + "/notes.txt"));

@@ -9,7 +9,6 @@
 #include "core/file_tree.h"
 #include "tests/support/temp_dir.h"
 
-
 TEST_CASE("Run files: atomic writes leave no temporary file behind", "[core][run_files]") {
   mdqn::testing::TempDir dir;
   const auto p = (dir.path() / "summary.json").string();
