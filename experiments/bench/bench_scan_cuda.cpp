@@ -80,6 +80,21 @@ void zero_grads(Inputs& in) {
     if (t->grad().defined()) t->mutable_grad() = torch::Tensor();
 }
 
+// Each compiled mapping of the chunked forward (MDQN_SCAN_CK_VARIANT) on the same inputs.
+void chunked_variants(BenchReport& r, const ScanShape& s, const Inputs& nog, int reps, int inner) {
+  const int variants = static_cast<int>(mdqn::ops::selective_scan_cuda_variant_notes().size());
+  for (int v = 0; v < variants; ++v) {
+    setenv("MDQN_SCAN_CK_VARIANT", std::to_string(v).c_str(), 1);
+    setenv("MDQN_SCAN_FWD", "chunked", 1);
+    r.rows.push_back(time_cuda("chunked variant " + std::to_string(v) + " fwd " + s.label(), reps, inner, [&] {
+      torch::NoGradGuard ng;
+      call(mdqn::ops::selective_scan, nog);
+    }));
+  }
+  unsetenv("MDQN_SCAN_FWD");
+  unsetenv("MDQN_SCAN_CK_VARIANT");
+}
+
 }  // namespace
 
 std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
@@ -96,6 +111,26 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     const BenchRow c = time_cuda("copy", reps, 5, [&] { b.copy_(a); });
     r.notes.push_back("device copy bandwidth: " + std::to_string(2.0 * a.numel() * 4 / (c.median * 1e-3) / 1e12) +
                       " TB/s (H100 SXM peak 3.35, H200 4.8)");
+  }
+  {  // Host-side floors at RL sizes, where launches and the autograd engine dominate: the fused op at
+     // a shape whose kernels cost nearly nothing, and the cheapest autograd op on CUDA.
+    const ScanShape tiny{1, 8, 8, 32};
+    Inputs nog = make(tiny, false), wg = make(tiny, true);
+    r.rows.push_back(time_cuda("floor: fused fwd " + tiny.label(), reps, 50, [&] {
+      torch::NoGradGuard ng;
+      call(mdqn::ops::selective_scan, nog);
+    }));
+    r.rows.push_back(time_cuda("floor: fused fwd+bwd " + tiny.label(), reps, 50, [&] {
+      zero_grads(wg);
+      call(mdqn::ops::selective_scan, wg).backward(wg.g);
+    }));
+    r.rows.push_back(time_cuda("floor: u * 2 fwd+bwd (one autograd node) " + tiny.label(), reps, 50, [&] {
+      zero_grads(wg);
+      (wg.u * 2).backward(wg.g);
+    }));
+    r.rows.push_back(time_cuda("floor: torch::empty_like " + tiny.label(), reps, 50, [&] {
+      (void)torch::empty_like(nog.u);
+    }));
   }
   for (const ScanShape& s : {ScanShape{64, 256, 8, 32}, ScanShape{64, 128, 10, 16}, ScanShape{16, 2048, 4096, 16}}) {
     const bool big = s.L > 1000;
@@ -122,15 +157,8 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
         call(mdqn::ops::selective_scan, nog);
       }));
       unsetenv("MDQN_SCAN_FWD");
-      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..2), same inputs.
-      for (const char* v : {"0", "1", "2"}) {
-        setenv("MDQN_SCAN_CK_VARIANT", v, 1);
-        r.rows.push_back(time_cuda(std::string("chunked variant ") + v + " fwd " + s.label(), reps, inner, [&] {
-          torch::NoGradGuard ng;
-          call(mdqn::ops::selective_scan, nog);
-        }));
-      }
-      unsetenv("MDQN_SCAN_CK_VARIANT");
+      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..6), same inputs.
+      chunked_variants(r, s, nog, reps, inner);
       setenv("MDQN_SCAN_FWD", "rows", 1);  // one thread per row (selective_scan_rows.cuh)
       for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states
         setenv("MDQN_SCAN_RW_POLY", poly, 1);
@@ -181,6 +209,12 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     }
     unsetenv("MDQN_SCAN_FWD");
   };
+  // The chunked mappings over shapes whose channel counts fill the GPU's resident slots differently
+  // (each block walks the whole sequence, so a partial last wave of blocks idles SMs).
+  for (const ScanShape& s : {ScanShape{8, 2048, 2048, 16}, ScanShape{16, 1536, 2048, 16}, ScanShape{32, 1024, 1024, 16},
+                             ScanShape{4, 4096, 4096, 16}, ScanShape{16, 2048, 1024, 8}})
+    chunked_variants(r, s, make(s, false), reps, 20);
+  for (const std::string& line : mdqn::ops::selective_scan_cuda_variant_notes()) r.notes.push_back(line);
   // Where the chunked (time-parallel) forward overtakes the sequential one, at a mid-size width,
   // N = 16 (selective_scan_cuda.h, kChunkedFwdMinLen).
   for (int64_t L : {8, 16, 32, 64, 256, 1024}) forced("threshold sweep", {16, 1024, L, 16}, {"seq", "chunked"});

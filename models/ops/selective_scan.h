@@ -3,6 +3,9 @@
 // Contract: shared/design/architecture.md §3.1; semantics: shared/specs/mamba-selective-scan.md §3.
 #include <torch/torch.h>
 
+#include <string>
+#include <vector>
+
 namespace mdqn::ops {
 
 /// y = selective_scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus), per (b, d, t):
@@ -26,5 +29,10 @@ torch::Tensor selective_scan_last(const torch::Tensor& u, const torch::Tensor& d
                                   const torch::Tensor& B, const torch::Tensor& C,
                                   const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
                                   const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus);
+
+/// One line per compiled mapping of the CUDA chunked forward (channels per block, registers, spills,
+/// resident blocks per SM on the current device), for benchmark reports; empty in a build without
+/// the CUDA kernels.
+std::vector<std::string> selective_scan_cuda_variant_notes();
 
 }  // namespace mdqn::ops

@@ -37,10 +37,15 @@ SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool s
   return p;
 }
 
-enum class Fwd { kSequential, kChunked0, kChunked1, kChunked2, kRows, kRowsPoly };
-const char* name_of(Fwd k) {
-  const char* names[] = {"sequential", "chunked 0", "chunked 1", "chunked 2", "rows", "rows poly"};
-  return names[static_cast<int>(k)];
+// The chunked kernel's mappings follow kChunked0 in order (CkCfg0 .. CkCfg6).
+enum class Fwd { kSequential, kRows, kRowsPoly, kChunked0 };
+constexpr int kChunkedVariants = mdqn::ops::cuda::kChunkedFwdVariants;
+Fwd chunked(int v) { return static_cast<Fwd>(static_cast<int>(Fwd::kChunked0) + v); }
+int chunked_variant_of(Fwd k) { return static_cast<int>(k) - static_cast<int>(Fwd::kChunked0); }
+std::string name_of(Fwd k) {
+  if (k == Fwd::kSequential) return "sequential";
+  if (k == Fwd::kRows || k == Fwd::kRowsPoly) return k == Fwd::kRows ? "rows" : "rows poly";
+  return "chunked " + std::to_string(chunked_variant_of(k));
 }
 
 // One forward through launch_fwd_f32's own launch sequence (run_fwd_f32: its instances, grids and
@@ -53,7 +58,7 @@ torch::Tensor run_emulated(Fwd k, const Inputs& in, bool softplus) {
   c.kernel = k == Fwd::kSequential ? FwdKernel::kSequential
              : k == Fwd::kRows || k == Fwd::kRowsPoly ? FwdKernel::kRows
                                                       : FwdKernel::kChunked;
-  c.chunked_variant = k == Fwd::kChunked1 ? 1 : k == Fwd::kChunked2 ? 2 : 0;
+  c.chunked_variant = c.kernel == FwdKernel::kChunked ? chunked_variant_of(k) : 0;
   c.rows_poly = k == Fwd::kRowsPoly;
   kd::run_fwd_f32(params_of(in, out, softplus), c, emu::HostLaunch{});
   return out;
@@ -152,9 +157,10 @@ TEST_CASE("selective_scan cuda emulated: the rows forward matches the CPU op", "
 TEST_CASE("selective_scan cuda emulated: the chunked forward matches the CPU op",
           "[models][selective_scan][emulated]") {
   // One block per variant and length (each block is 128-256 host threads rendezvousing at every
-  // shuffle): lengths around the 32/64-step chunks and the 128-step tiles.
-  for (Fwd k : {Fwd::kChunked0, Fwd::kChunked1, Fwd::kChunked2})
-    for (int64_t L : {1, 33, 64, 129, 200}) {
+  // shuffle): lengths around the 16/32/64-step chunks and the 128-step tiles.
+  for (int v = 0; v < kChunkedVariants; ++v)
+    for (int64_t L : {1, 17, 33, 64, 129, 200}) {
+      const Fwd k = chunked(v);
       Case c;
       c.L = L, c.N = L % 2 ? 16 : 5, c.Bsz = 1, c.Dm = 24;
       check(k, c, L == 129 ? strided(c) : make_inputs(c, torch::kFloat32), L == 129 ? "strided" : "");

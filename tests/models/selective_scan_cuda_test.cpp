@@ -249,14 +249,14 @@ struct ForceFwdKernel {
 };
 
 // Runs fn once per long-sequence forward: each mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT
-// 0, 1, 2; CkCfg0..2) and the rows kernel (selective_scan_rows.cuh) with and without its FMA-pipe
+// 0 .. kChunkedFwdVariants - 1; CkCfg0..6) and the rows kernel (selective_scan_rows.cuh) with and without its FMA-pipe
 // exp2, each forced through MDQN_SCAN_FWD.
 template <typename F>
 void for_each_long_fwd(F&& fn) {
-  for (const char* v : {"0", "1", "2"}) {
+  for (int v = 0; v < mdqn::ops::cuda::kChunkedFwdVariants; ++v) {
     INFO("chunked variant " << v);
     const ForceFwdKernel force("chunked");
-    setenv("MDQN_SCAN_CK_VARIANT", v, 1);
+    setenv("MDQN_SCAN_CK_VARIANT", std::to_string(v).c_str(), 1);
     fn();
   }
   unsetenv("MDQN_SCAN_CK_VARIANT");

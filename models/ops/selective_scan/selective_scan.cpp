@@ -231,7 +231,9 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     const bool last_only = ctx->saved_data["last_only"].toBool();
     torch::Tensor dout = grad_outputs[0];
     if (!dout.defined()) dout = last_only ? torch::zeros({u.size(0), u.size(1)}, u.options()) : torch::zeros_like(u);
-    const Dims dims = validate(u, delta, A, B, C, D, z, delta_bias);
+    // forward() validated these; autograd's version counters reject any changed in place since, and
+    // the engine has checked dout against out's shape (a second validate() is host time per step).
+    const Dims dims{u.size(0), u.size(1), u.size(2), A.size(1), B.dim() == 4 ? B.size(1) : 1};
     const torch::Tensor B4 = as_groups(B), C4 = as_groups(C);
     SelectiveScanBwdParams p;
     static_cast<SelectiveScanParams&>(p) = detail::tensor_params(u, delta, A, B4, C4, D, z, delta_bias, softplus);
@@ -311,6 +313,23 @@ torch::Tensor selective_scan_last(const torch::Tensor& u, const torch::Tensor& d
   if (u.defined() && u.is_cuda())
     return scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus, false).select(2, u.size(2) - 1);
   return scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus, /*last_only=*/true);
+}
+
+std::vector<std::string> selective_scan_cuda_variant_notes() {
+  std::vector<std::string> notes;
+#ifdef MDQN_HAS_CUDA_OPS
+  for (int v = 0; v < cuda::kChunkedFwdVariants; ++v) {
+    const cuda::ChunkedVariantInfo i = cuda::chunked_variant_info(v);
+    std::ostringstream o;
+    o << "chunked variant " << v << ": " << i.channels_per_block << " channels x " << i.lanes_per_channel
+      << " lanes x " << i.steps_per_lane << " steps, " << i.threads << " threads, " << i.registers << " registers, "
+      << i.local_bytes << " B local (spills), " << i.static_shared_bytes << " B shared, " << i.blocks_per_sm
+      << " blocks per SM = " << i.blocks_per_sm * i.channels_per_block << " channels per SM"
+      << (v == cuda::kChunkedFwdVariant ? " (default)" : "");
+    notes.push_back(o.str());
+  }
+#endif
+  return notes;
 }
 
 }  // namespace mdqn::ops

@@ -27,13 +27,11 @@ void run_bwd_f32(const SelectiveScanBwdParams& p, const ScanBwdWorkspace& ws, La
            dim3(static_cast<unsigned>(p.ngroups * g.tiles_per_group), static_cast<unsigned>(p.batch)), kScanThreads, p,
            vec, g.n_chunks, g.tiles_per_group, ws);
   });
-  const auto blocks = [](int64_t n) { return dim3(static_cast<unsigned>(std::min<int64_t>((n + 255) / 256, 4096))); };
-  if (g.tiles_per_group > 1) {
-    const int64_t outer = p.batch * p.ngroups, inner = p.dstate * p.seqlen;
-    launch("reduce_tiles_kernel", reduce_tiles_kernel, blocks(2 * outer * inner), 256, ws.dB_part, ws.dC_part,
-           static_cast<float*>(p.dB_ptr), static_cast<float*>(p.dC_ptr), outer, g.tiles_per_group, inner);
-  }
-  launch("reduce_batch_kernel", reduce_batch_kernel, blocks(p.dim * p.dstate + 2 * p.dim), 256, p, ws);
+  const int64_t outer = p.batch * p.ngroups, inner = p.dstate * p.seqlen;
+  const int64_t total = (g.tiles_per_group > 1 ? 2 * outer * inner : 0) + p.dim * p.dstate + 2 * p.dim;
+  launch("reduce_partials_kernel", reduce_partials_kernel,
+         dim3(static_cast<unsigned>(std::min<int64_t>((total + 255) / 256, 4096))), 256, p, ws, outer,
+         g.tiles_per_group, inner);
 }
 
 }  // namespace mdqn::ops::cuda::detail

@@ -1,7 +1,7 @@
 #pragma once
 // Long-sequence forward of the float32 selective scan (spec §5.1-5.3, issue 8): time-parallel.
 // A block is Cfg::kRows channels of one (batch, B/C group); a channel is Cfg::kTL lanes of a warp,
-// each lane owning kCkItems consecutive steps of a kChunk-step chunk; a thread holds kChan channels
+// each lane owning Cfg::kItems consecutive steps of a kChunk-step chunk; a thread holds kChan channels
 // so that one shared-memory read of B_t, C_t serves them all. Per state n, each lane composes its steps'
 // affine maps (a, b) = (exp2(dt A log2e), dt u B), a kCkTL-lane shuffle scan turns the lane totals
 // into the state entering each lane (seeded with the state carried from the previous chunk), and
@@ -13,22 +13,37 @@
 namespace mdqn::ops::cuda::detail {
 
 // One mapping of the chunked forward. TL lanes per channel (log2 TL shuffle rounds per scan), WARPS
-// warps per block, CHAN channels per thread, MINB blocks per SM asked of the register allocator.
-template <int TL, int WARPS, int CHAN, int MINB>
+// warps per block, CHAN channels per thread, MINB blocks per SM asked of the register allocator,
+// ITEMS consecutive steps per lane (4 or 8: one or two 16-byte loads per row). ZEARLY: z is loaded
+// with u and delta at the chunk's start, so its latency hides behind the state loop (8 or 16 more
+// live registers); otherwise after the loop, where the gate needs it.
+template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true>
 struct CkCfg {
-  static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB;
+  static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS;
+  static constexpr bool kZEarly = ZEARLY;
   static constexpr int kThreads = 32 * WARPS;
-  static constexpr int kChunk = TL * kCkItems;            // steps per scan
+  static constexpr int kChunk = TL * ITEMS;               // steps per scan
   static constexpr int kRows = WARPS * (32 / TL) * CHAN;  // channels per block
   static_assert(kCkTile % kChunk == 0, "a tile holds whole chunks");
+  static_assert(ITEMS == 4 || ITEMS == 8, "a lane's steps are one or two float4");
 };
-// The variants the benchmark compares (MDQN_SCAN_CK_VARIANT selects one; the tests run them all):
-// 0: 8 lanes x 8 steps, 2 channels per thread, 8 warps; 1: 4 lanes (one fewer shuffle round, and
-// at (16, 2048) exactly one wave of blocks), 4 warps; 2: one channel per thread, fewer registers,
-// three blocks per SM.
+// The variants the benchmark compares (MDQN_SCAN_CK_VARIANT selects one; the tests run them all).
+// Channels resident per SM (kRows x blocks per SM) set how many waves of blocks a shape takes, and
+// each block walks the whole sequence, so a partial last wave idles most of the GPU.
+// 0: 8 lanes x 8 steps, 2 channels per thread, 8 warps (64 channels per block, 2 blocks per SM);
+// 1: 4 lanes (one fewer shuffle round; at (16, 2048) one wave), 4 warps, 4 blocks per SM;
+// 2: one channel per thread (32 per block), fewer registers, 3 blocks per SM;
+// 3: as 2 with 4 steps per lane and 4 blocks per SM (32 warps per SM, 128 channels);
+// 4: 4 lanes x 8 steps, one channel per thread (64 per block), 4 blocks per SM (one wave at (16, 2048));
+// 5: as 4 with 4 steps per lane (fewer registers, 2 shuffle rounds per 4 steps);
+// 6: as 2 with z loaded after the state loop (the A/B of ZEARLY).
 using CkCfg0 = CkCfg<8, 8, 2, 2>;
 using CkCfg1 = CkCfg<4, 4, 2, 4>;
 using CkCfg2 = CkCfg<8, 8, 1, 3>;
+using CkCfg3 = CkCfg<8, 8, 1, 4, 4>;
+using CkCfg4 = CkCfg<4, 8, 1, 4, 8>;
+using CkCfg5 = CkCfg<4, 8, 1, 4, 4>;
+using CkCfg6 = CkCfg<8, 8, 1, 3, 8, false>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 
@@ -36,7 +51,7 @@ using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 template <class Cfg>
 __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
     scan_fwd_chunked_kernel(const SelectiveScanParams p, int vec, int64_t tiles_per_group) {
-  constexpr int kCkTL = Cfg::kTL, kCkChan = Cfg::kChan, kCkThreads = Cfg::kThreads;
+  constexpr int kCkTL = Cfg::kTL, kCkChan = Cfg::kChan, kCkThreads = Cfg::kThreads, kItems = Cfg::kItems;
   constexpr int kCkChunk = Cfg::kChunk, kCkRows = Cfg::kRows;
   __shared__ __align__(16) float sBC[2][2][kCkNMax][kCkRowPad];  // double-buffered B/C tiles
   __shared__ float sA2[kCkRows][kCkNMax + 1];  // A * log2e; +1 column: channel rows on distinct banks
@@ -84,7 +99,7 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
     for (int c = 0; c < kCkTile / kCkChunk; ++c) {
       const int64_t tc = j * kCkTile + c * kCkChunk;
       if (tc >= L) break;  // uniform over the block
-      const int64_t ts = tc + tl * kCkItems;  // this lane's first step
+      const int64_t ts = tc + tl * kItems;  // this lane's first step
       // The next chunks' rows are fetched into L2 now, so their loads below hit L2, not DRAM.
       if (ts + 2 * kCkChunk < L) {
 #pragma unroll
@@ -94,14 +109,16 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
           if (z) prefetch_l2(z + d[k] * p.z_d_stride + (ts + 2 * kCkChunk) * p.z_l_stride);
         }
       }
-      float dt[kCkChan][kCkItems], dtu[kCkChan][kCkItems], y[kCkChan][kCkItems];
+      float dt[kCkChan][kItems], dtu[kCkChan][kItems], y[kCkChan][kItems];
+      float zz[kCkChan][kItems];
 #pragma unroll
       for (int k = 0; k < kCkChan; ++k) {
-        float uu[kCkItems], dd[kCkItems];
-        load_seq<kCkItems>(u + d[k] * p.u_d_stride, p.u_l_stride, ts, L, vec & kVecU, uu);
-        load_seq<kCkItems>(dl + d[k] * p.delta_d_stride, p.delta_l_stride, ts, L, vec & kVecDelta, dd);
+        float uu[kItems], dd[kItems];
+        load_seq<kItems>(u + d[k] * p.u_d_stride, p.u_l_stride, ts, L, vec & kVecU, uu);
+        load_seq<kItems>(dl + d[k] * p.delta_d_stride, p.delta_l_stride, ts, L, vec & kVecDelta, dd);
+        if (Cfg::kZEarly && z) load_seq<kItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz[k]);
 #pragma unroll
-        for (int i = 0; i < kCkItems; ++i) {
+        for (int i = 0; i < kItems; ++i) {
           float x = dd[i] + bias[k];
           if (p.delta_softplus) x = softplus_fast(x);
           dt[k][i] = ts + i < L ? x : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
@@ -109,12 +126,12 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
           y[k][i] = Dd[k] * uu[i];
         }
       }
-      const int off = ck_pad(c * kCkChunk + tl * kCkItems);
+      const int off = ck_pad(c * kCkChunk + tl * kItems);
 #pragma unroll 1
       for (int n = 0; n < N; ++n) {
-        float Bv[kCkItems], Cv[kCkItems];
+        float Bv[kItems], Cv[kItems];
 #pragma unroll
-        for (int q = 0; q < kCkItems / 4; ++q) {
+        for (int q = 0; q < kItems / 4; ++q) {
           const float4 bq = *reinterpret_cast<const float4*>(&tileBC[0][n][off + 4 * q]);
           const float4 cq = *reinterpret_cast<const float4*>(&tileBC[1][n][off + 4 * q]);
           Bv[4 * q] = bq.x, Bv[4 * q + 1] = bq.y, Bv[4 * q + 2] = bq.z, Bv[4 * q + 3] = bq.w;
@@ -124,15 +141,15 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
         for (int k = 0; k < kCkChan; ++k) {
           const float A2 = sA2[row[k]][n];
           // Inclusive composition of this lane's steps: h_i = P_i h_in + Q_i.
-          float P[kCkItems], Q[kCkItems];
+          float P[kItems], Q[kItems];
 #pragma unroll
-          for (int i = 0; i < kCkItems; ++i) {
+          for (int i = 0; i < kItems; ++i) {
             const float a = ex2_approx(dt[k][i] * A2), bb = dtu[k][i] * Bv[i];
             P[i] = i ? P[i - 1] * a : a;
             Q[i] = i ? fmaf(a, Q[i - 1], bb) : bb;
           }
           // Lane 0 folds the carried state in, so the scan's q is the state at each lane's end.
-          float pt = P[kCkItems - 1], qt = Q[kCkItems - 1];
+          float pt = P[kItems - 1], qt = Q[kItems - 1];
           const float carry = tl == 0 ? sH[row[k]][n] : 0.f;
           if (tl == 0) qt = fmaf(pt, carry, qt);
 #pragma unroll
@@ -144,17 +161,16 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
           float hin = __shfl_up_sync(0xffffffffu, qt, 1, kCkTL);
           if (tl == 0) hin = carry;
 #pragma unroll
-          for (int i = 0; i < kCkItems; ++i) y[k][i] = fmaf(Cv[i], fmaf(P[i], hin, Q[i]), y[k][i]);
+          for (int i = 0; i < kItems; ++i) y[k][i] = fmaf(Cv[i], fmaf(P[i], hin, Q[i]), y[k][i]);
           if (tl == kCkTL - 1) sH[row[k]][n] = qt;  // read next chunk by lane 0 (after the __syncwarp)
         }
       }
 #pragma unroll
       for (int k = 0; k < kCkChan; ++k) {
         if (z) {
-          float zz[kCkItems];
-          load_seq<kCkItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz);
+          if (!Cfg::kZEarly) load_seq<kItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz[k]);
 #pragma unroll
-          for (int i = 0; i < kCkItems; ++i) y[k][i] *= __fdividef(zz[i], 1.f + __expf(-zz[i]));
+          for (int i = 0; i < kItems; ++i) y[k][i] *= __fdividef(zz[k][i], 1.f + __expf(-zz[k][i]));
         }
         if (ok[k]) ck_store(out + d[k] * p.out_d_stride, p.out_l_stride, ts, L, vec & kVecOut, y[k]);
       }

@@ -10,7 +10,7 @@
 
 namespace mdqn::ops::cuda::detail {
 
-constexpr int kCkItems = 8;   // consecutive steps per lane (two 16-byte loads per row)
+constexpr int kCkItems = 8;   // the rows kernel's steps per register group (two 16-byte loads per row)
 constexpr int kCkTile = 128;  // steps of B/C per staged shared-memory tile
 constexpr int kCkNMax = 16;   // states held in shared memory (N <= 16)
 constexpr int kCkRowPad = kCkTile + kCkTile / 8;
@@ -43,17 +43,19 @@ __device__ __forceinline__ void cp_async_commit() { asm volatile("cp.async.commi
 __device__ __forceinline__ void cp_async_wait_prev() { asm volatile("cp.async.wait_group 1;" ::: "memory"); }
 #endif
 
-// Stores a lane's kCkItems outputs from t0 (16-byte stores when the row allows), guarded at L.
+// Stores a lane's K outputs from t0 (16-byte stores when the row allows), guarded at L.
+template <int K>
 __device__ __forceinline__ void ck_store(float* base, int64_t stride, int64_t t0, int64_t L, bool vec,
-                                         const float (&v)[kCkItems]) {
-  if (vec && t0 + kCkItems <= L) {
+                                         const float (&v)[K]) {
+  static_assert(K % 4 == 0, "whole float4s");
+  if (vec && t0 + K <= L) {
     float4* q = reinterpret_cast<float4*>(base + t0);
 #pragma unroll
-    for (int j = 0; j < kCkItems / 4; ++j) q[j] = make_float4(v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]);
+    for (int j = 0; j < K / 4; ++j) q[j] = make_float4(v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]);
     return;
   }
 #pragma unroll
-  for (int k = 0; k < kCkItems; ++k)
+  for (int k = 0; k < K; ++k)
     if (t0 + k < L) base[(t0 + k) * stride] = v[k];
 }
 

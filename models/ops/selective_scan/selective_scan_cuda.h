@@ -66,10 +66,18 @@ struct ScanBwdWorkspace {
 /// Shortest sequence the forward runs on the chunked or rows kernel (N <= 16); shorter ones, the RL
 /// regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
 constexpr int64_t kChunkedFwdMinLen = 32;
-/// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..2); the
-/// environment variable MDQN_SCAN_CK_VARIANT=0|1|2 overrides it (benchmark and tests).
+/// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..6); the
+/// environment variable MDQN_SCAN_CK_VARIANT=0..6 overrides it (benchmark and tests).
 constexpr int kChunkedFwdVariant = 0;
+constexpr int kChunkedFwdVariants = 7;
 int chunked_fwd_variant();
+/// What the compiler and the occupancy calculator made of chunked mapping v on the current device
+/// (benchmark notes): its shape, registers, spills and resident blocks per SM.
+struct ChunkedVariantInfo {
+  int channels_per_block = 0, threads = 0, steps_per_lane = 0, lanes_per_channel = 0;
+  int registers = 0, local_bytes = 0, static_shared_bytes = 0, blocks_per_sm = 0;
+};
+ChunkedVariantInfo chunked_variant_info(int v);
 
 /// The three forward kernels: the per-row sequential one (short sequences, any N), the time-parallel
 /// chunked one (long sequences, N <= 16) and the one-thread-per-row one (long sequences, N <= 16,

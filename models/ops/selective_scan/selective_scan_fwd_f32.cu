@@ -41,8 +41,28 @@ int current_sm_count() {
 }  // namespace
 
 int chunked_fwd_variant() {
-  if (const char* v = std::getenv("MDQN_SCAN_CK_VARIANT"); v && *v >= '0' && *v <= '2' && !v[1]) return *v - '0';
+  if (const char* v = std::getenv("MDQN_SCAN_CK_VARIANT"); v && *v >= '0' && *v < '0' + kChunkedFwdVariants && !v[1])
+    return *v - '0';
   return kChunkedFwdVariant;
+}
+
+ChunkedVariantInfo chunked_variant_info(int v) {
+  ChunkedVariantInfo info;
+  detail::with_chunked_cfg(v, [&](auto cfg) {
+    using Cfg = decltype(cfg);
+    const auto kernel = &detail::scan_fwd_chunked_kernel<Cfg>;
+    // The launcher asks for the largest shared-memory carveout for these; so does the query.
+    if (Cfg::kMinBlocks > 2)
+      cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, cudaSharedmemCarveoutMaxShared);
+    info.channels_per_block = Cfg::kRows, info.threads = Cfg::kThreads;
+    info.steps_per_lane = Cfg::kItems, info.lanes_per_channel = Cfg::kTL;
+    cudaFuncAttributes a{};
+    if (cudaFuncGetAttributes(&a, kernel) == cudaSuccess)
+      info.registers = a.numRegs, info.local_bytes = static_cast<int>(a.localSizeBytes),
+      info.static_shared_bytes = static_cast<int>(a.sharedSizeBytes);
+    cudaOccupancyMaxActiveBlocksPerMultiprocessor(&info.blocks_per_sm, kernel, Cfg::kThreads, 0);
+  });
+  return info;
 }
 
 bool rows_fwd_poly() {

@@ -18,6 +18,20 @@ struct FwdChoice {
   bool rows_poly = kRowsFwdPoly;
 };
 
+// Calls f(CkCfgV{}) for chunked mapping v (0 .. kChunkedFwdVariants - 1; others take CkCfg0).
+template <class F>
+void with_chunked_cfg(int v, F&& f) {
+  switch (v) {
+    case 1: f(CkCfg1{}); break;
+    case 2: f(CkCfg2{}); break;
+    case 3: f(CkCfg3{}); break;
+    case 4: f(CkCfg4{}); break;
+    case 5: f(CkCfg5{}); break;
+    case 6: f(CkCfg6{}); break;
+    default: f(CkCfg0{}); break;
+  }
+}
+
 // The chunked kernel for mapping Cfg; blocks of one (batch, group) never span two groups.
 template <class Cfg, class Launch>
 void run_chunked_fwd(const SelectiveScanParams& p, int vec, Launch& launch) {
@@ -52,11 +66,7 @@ void run_fwd_f32(const SelectiveScanParams& p, const FwdChoice& c, Launch&& laun
     return;
   }
   if (c.kernel == FwdKernel::kChunked) {
-    switch (c.chunked_variant) {
-      case 1: run_chunked_fwd<CkCfg1>(p, vec, launch); break;
-      case 2: run_chunked_fwd<CkCfg2>(p, vec, launch); break;
-      default: run_chunked_fwd<CkCfg0>(p, vec, launch); break;
-    }
+    with_chunked_cfg(c.chunked_variant, [&](auto cfg) { run_chunked_fwd<decltype(cfg)>(p, vec, launch); });
     return;
   }
   const ScanGeometry g = scan_geometry(p);
