@@ -4,8 +4,8 @@
 # of one kernel inside `mdqn bench scan --device cuda --quick` and writes its details page
 # (speed of light, occupancy, launch statistics, warp stall reasons) to $OUT/ncu_<name>.txt.
 # Usage: bash scripts/cuda_profile.sh [name=ENV:kernel-regex ...]
-#   default: the chunked forward's mappings 0 and 2 at (16,2048,4096,16), and the sequential
-#   forward and the backward at the RL shape (64,256,8,32), the bench's first shapes.
+#   default: the chunked forward (its default mapping, 2) at (16,2048,4096,16), and the sequential
+#   forward, the backward and its reduction at the RL shape (64,256,8,32), the bench's first shapes.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -21,19 +21,20 @@ fi
 "$ncu" --version | tail -1
 [[ -x "$bin" ]] || { echo "no $bin: run scripts/cuda_device_run.sh bench first"; exit 1; }
 profiles=("$@")
-((${#profiles[@]})) || profiles=("chunked0=MDQN_SCAN_CK_VARIANT=0:scan_fwd_chunked" "chunked2=MDQN_SCAN_CK_VARIANT=2:scan_fwd_chunked"
-                                 "seqfwd=MDQN_SCAN_CK_VARIANT=0:scan_fwd_kernel" "bwd=MDQN_SCAN_CK_VARIANT=0:scan_bwd_kernel")
+((${#profiles[@]})) || profiles=("chunked2=MDQN_SCAN_CK_VARIANT=2:scan_fwd_chunked" "seqfwd=MDQN_SCAN_CK_VARIANT=2:scan_fwd_kernel"
+                                 "bwd=MDQN_SCAN_CK_VARIANT=2:scan_bwd_kernel" "reduce=MDQN_SCAN_CK_VARIANT=2:reduce_partials")
 for spec in "${profiles[@]}"; do
   name="${spec%%=*}"; rest="${spec#*=}"; envset="${rest%%:*}"; regex="${rest#*:}"
   # The bench's floor rows run first at (1,8,8,32) (--quick: 3 + 3 x 50 calls each of fwd and
   # fwd+bwd); skip their launches of the sequential kernels to reach the RL shape's.
-  skip=0; [[ "$regex" == scan_fwd_kernel ]] && skip=306; [[ "$regex" == scan_bwd_kernel ]] && skip=153
-  env "$envset" timeout 150 "$ncu" --set full --kernel-name "regex:$regex" --launch-skip "$skip" --launch-count 1 \
+  skip=0; [[ "$regex" == scan_fwd_kernel ]] && skip=306; [[ "$regex" == scan_bwd_kernel || "$regex" == reduce_partials ]] && skip=153
+  # --kill: the bench stops once its kernel is profiled (the rest of it would run under ncu).
+  env "$envset" timeout 120 "$ncu" --set full --kill yes --kernel-name "regex:$regex" --launch-skip "$skip" --launch-count 1 \
     -f -o "$out/ncu_$name" "$bin" bench scan --device cuda --quick >"$out/ncu_${name}_run.log" 2>&1
   echo "ncu $name rc=$?"
   if [[ -f "$out/ncu_$name.ncu-rep" ]]; then
     "$ncu" --import "$out/ncu_$name.ncu-rep" --page details >"$out/ncu_$name.txt" 2>&1
-    grep -E "Duration|Memory Throughput|DRAM Throughput|Compute \(SM\)|Registers Per|Achieved Occupancy|Theoretical Occupancy|Waves Per SM|Block Limit|Issue Slots Busy|Executed Ipc A|One or More|No Eligible" "$out/ncu_$name.txt" | head -30
+    grep -E "Duration|Memory Throughput|DRAM Throughput|Compute \(SM\)|Registers Per|Achieved Occupancy|Theoretical Occupancy|Waves Per SM|Block Limit|Issue Slots Busy|Executed Ipc A|One or More|No Eligible|Warp Cycles Per Issued|Stall|stall" "$out/ncu_$name.txt" | head -40
   else
     grep -iE "error|permission|ERR_" "$out/ncu_${name}_run.log" | head -5
   fi

@@ -96,7 +96,16 @@ void check_against_cpu(const Shape& s, uint64_t seed, double scale = 1.0,
     if (!ref[i].defined()) continue;
     const torch::Tensor a = got[i].cpu();
     CHECK(a.isfinite().all().item<bool>());
-    CHECK(mismatch(a, ref[i], rt[i], at[i]) == "");
+    // dA[d, n] sums lambda_t dt_t a_t h_{t-1} over Bsz * L steps, and a slowly decaying channel
+    // carries each decay's rounding through ~1/(1 - a) steps of h and lambda, so an element that
+    // cancels down to a small value keeps an error set by the large ones. Measured at L = 2047
+    // (seed 1101, max |dA| 3e5): the backward's own source on the CPU (emulation) lands 0.007 off at
+    // dA = 70.27; with its exp2f given +-2 ulp of noise, 0.05; with a 1-ulp bias, 0.17; the H100
+    // (exp2f: 2 ulp), 0.09, over the elementwise 0.01 + 1e-3 |dA|. So dA's atol adds 1e-6 of its
+    // largest element (a norm-wise term, as GEMM tolerances carry); the other gradients keep
+    // mamba-ssm's elementwise tolerances.
+    const double atol = i == 3 ? at[i] + 1e-6 * ref[i].abs().max().item<double>() : at[i];
+    CHECK(mismatch(a, ref[i], rt[i], atol) == "");
   }
 }
 

@@ -37,6 +37,8 @@ struct CkCfg {
 // 4: 4 lanes x 8 steps, one channel per thread (64 per block), 4 blocks per SM (one wave at (16, 2048));
 // 5: as 4 with 4 steps per lane (fewer registers, 2 shuffle rounds per 4 steps);
 // 6: as 2 with z loaded after the state loop (the A/B of ZEARLY).
+// 2 is the default (kChunkedFwdVariant): the fastest on 5 of the 6 shapes measured on an H100
+// (docs/performance.md); 3 wins by 1% at N = 8.
 using CkCfg0 = CkCfg<8, 8, 2, 2>;
 using CkCfg1 = CkCfg<4, 4, 2, 4>;
 using CkCfg2 = CkCfg<8, 8, 1, 3>;

@@ -68,7 +68,7 @@ struct ScanBwdWorkspace {
 constexpr int64_t kChunkedFwdMinLen = 32;
 /// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..6); the
 /// environment variable MDQN_SCAN_CK_VARIANT=0..6 overrides it (benchmark and tests).
-constexpr int kChunkedFwdVariant = 0;
+constexpr int kChunkedFwdVariant = 2;
 constexpr int kChunkedFwdVariants = 7;
 int chunked_fwd_variant();
 /// What the compiler and the occupancy calculator made of chunked mapping v on the current device
