@@ -339,8 +339,28 @@ TEST_CASE("selective_scan cuda: the forward kernel chosen by shape", "[models][s
   p.batch = 16, p.dim = 2048, p.seqlen = 4096, p.dstate = 32;
   CHECK(fwd_kernel_for(p, 132) == FwdKernel::kSequential);  // N > 16: only the sequential kernel
   p.dstate = 16;
-  const ForceFwdKernel force("chunked");
-  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kChunked);
+  {
+    const ForceFwdKernel force("chunked");
+    CHECK(fwd_kernel_for(p, 132) == FwdKernel::kChunked);
+  }
+  // A misspelt knob is an error naming it, not a silent fall back to the default kernel.
+  {
+    const ForceFwdKernel bogus("chunky");
+    CHECK_THROWS_WITH(fwd_kernel_for(p, 132), Catch::Matchers::Contains("MDQN_SCAN_FWD") &&
+                                                  Catch::Matchers::Contains("'chunky'"));
+  }
+  if (!have_cuda()) return;
+  Shape s;
+  s.L = 64;
+  const auto in = leaves(make_inputs(s, 7), torch::kCUDA, torch::kFloat32);
+  for (const char* knob : {"MDQN_SCAN_CK_VARIANT=9", "MDQN_SCAN_RW_POLY=yes"}) {
+    const std::string kv(knob), name = kv.substr(0, kv.find('='));
+    setenv(name.c_str(), kv.substr(kv.find('=') + 1).c_str(), 1);
+    const ForceFwdKernel force(name == "MDQN_SCAN_RW_POLY" ? "rows" : "chunked");
+    CHECK_THROWS_WITH(run(in, torch::ones({s.Bsz, s.Dm, s.L}, torch::kCUDA), s.softplus),
+                      Catch::Matchers::Contains(name));
+    unsetenv(name.c_str());
+  }
 }
 
 TEST_CASE("selective_scan cuda: the chunked, rows and sequential forwards agree on the large-shape pattern",

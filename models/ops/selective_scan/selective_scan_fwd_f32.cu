@@ -5,6 +5,8 @@
 // This file makes the choice; selective_scan_fwd_launch.cuh launches it.
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include "models/ops/selective_scan/selective_scan_fwd_launch.cuh"
 
@@ -14,10 +16,12 @@ FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count) {
   if (p.dstate > detail::kCkNMax || p.batch > 65535) return FwdKernel::kSequential;
   // MDQN_SCAN_FWD=seq|chunked|rows forces a kernel: the benchmark's kernel comparisons and the tests
   // that run every kernel at every length use it. Read per call (a getenv is far below a launch).
+  // An unknown value is an error (as MDQN_SCAN_ISA's), not a silent fall back to the default.
   if (const char* f = std::getenv("MDQN_SCAN_FWD"); f && *f) {
     if (std::strcmp(f, "chunked") == 0) return FwdKernel::kChunked;
     if (std::strcmp(f, "rows") == 0) return FwdKernel::kRows;
     if (std::strcmp(f, "seq") == 0) return FwdKernel::kSequential;
+    throw std::runtime_error(std::string("MDQN_SCAN_FWD: expected seq, chunked or rows, got '") + f + "'");
   }
   if (p.seqlen < kChunkedFwdMinLen) return FwdKernel::kSequential;
   const bool wide = p.batch * p.dim >= kRowsFwdMinRowsPerSm * sm_count;
@@ -41,9 +45,11 @@ int current_sm_count() {
 }  // namespace
 
 int chunked_fwd_variant() {
-  if (const char* v = std::getenv("MDQN_SCAN_CK_VARIANT"); v && *v >= '0' && *v < '0' + kChunkedFwdVariants && !v[1])
-    return *v - '0';
-  return kChunkedFwdVariant;
+  const char* v = std::getenv("MDQN_SCAN_CK_VARIANT");
+  if (!v || !*v) return kChunkedFwdVariant;
+  if (*v >= '0' && *v < '0' + kChunkedFwdVariants && !v[1]) return *v - '0';
+  throw std::runtime_error(std::string("MDQN_SCAN_CK_VARIANT: expected 0..") + std::to_string(kChunkedFwdVariants - 1) +
+                              ", got '" + v + "'");
 }
 
 ChunkedVariantInfo chunked_variant_info(int v) {
@@ -66,8 +72,10 @@ ChunkedVariantInfo chunked_variant_info(int v) {
 }
 
 bool rows_fwd_poly() {
-  if (const char* v = std::getenv("MDQN_SCAN_RW_POLY"); v && (*v == '0' || *v == '1') && !v[1]) return *v == '1';
-  return kRowsFwdPoly;
+  const char* v = std::getenv("MDQN_SCAN_RW_POLY");
+  if (!v || !*v) return kRowsFwdPoly;
+  if ((*v == '0' || *v == '1') && !v[1]) return *v == '1';
+  throw std::runtime_error(std::string("MDQN_SCAN_RW_POLY: expected 0 or 1, got '") + v + "'");
 }
 
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
