@@ -14,7 +14,7 @@ namespace mdqn::ops::cuda::detail {
 
 // One mapping of the chunked forward. TL lanes per channel (log2 TL shuffle rounds per scan), WARPS
 // warps per block, CHAN channels per thread, MINB blocks per SM asked of the register allocator,
-// ITEMS consecutive steps per lane (4 or 8: one or two 16-byte loads per row). ZEARLY: z is loaded
+// ITEMS consecutive steps per lane (4, 8 or 16: one, two or four 16-byte loads per row). ZEARLY: z is loaded
 // with u and delta at the chunk's start, so its latency hides behind the state loop (8 or 16 more
 // live registers); otherwise after the loop, where the gate needs it.
 template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true>
@@ -25,7 +25,8 @@ struct CkCfg {
   static constexpr int kChunk = TL * ITEMS;               // steps per scan
   static constexpr int kRows = WARPS * (32 / TL) * CHAN;  // channels per block
   static_assert(kCkTile % kChunk == 0, "a tile holds whole chunks");
-  static_assert(ITEMS == 4 || ITEMS == 8, "a lane's steps are one or two float4");
+  // 16: a lane's steps stay inside one ck_pad segment of 32, so its 16-byte B/C reads need no split.
+  static_assert(ITEMS == 4 || ITEMS == 8 || ITEMS == 16, "a lane's steps are one, two or four float4");
 };
 // The variants the benchmark compares (MDQN_SCAN_CK_VARIANT selects one; the tests run them all).
 // Channels resident per SM (kRows x blocks per SM) set how many waves of blocks a shape takes, and
@@ -36,7 +37,11 @@ struct CkCfg {
 // 3: as 2 with 4 steps per lane and 4 blocks per SM (32 warps per SM, 128 channels);
 // 4: 4 lanes x 8 steps, one channel per thread (64 per block), 4 blocks per SM (one wave at (16, 2048));
 // 5: as 4 with 4 steps per lane (fewer registers, 2 shuffle rounds per 4 steps);
-// 6: as 2 with z loaded after the state loop (the A/B of ZEARLY).
+// 6: as 2 with z loaded after the state loop (the A/B of ZEARLY);
+// 7: 8 lanes x 16 steps (a 128-step scan), z late: the shuffle scan, the per-state shared-memory
+//    reads and the loop (about 40 of the ~100 instructions per state at 8 steps, ncu) serve twice
+//    the steps, at 2 blocks per SM (64 channels);
+// 8: 4 lanes x 16 steps (2 shuffle rounds), z late, 2 blocks per SM (128 channels).
 // 2 is the default (kChunkedFwdVariant): the fastest on 5 of the 6 shapes measured on an H100
 // (docs/performance.md); 3 wins by 1% at N = 8.
 using CkCfg0 = CkCfg<8, 8, 2, 2>;
@@ -46,6 +51,8 @@ using CkCfg3 = CkCfg<8, 8, 1, 4, 4>;
 using CkCfg4 = CkCfg<4, 8, 1, 4, 8>;
 using CkCfg5 = CkCfg<4, 8, 1, 4, 4>;
 using CkCfg6 = CkCfg<8, 8, 1, 3, 8, false>;
+using CkCfg7 = CkCfg<8, 8, 1, 2, 16, false>;
+using CkCfg8 = CkCfg<4, 8, 1, 2, 16, false>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 

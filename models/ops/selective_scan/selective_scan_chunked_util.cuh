@@ -43,15 +43,22 @@ __device__ __forceinline__ void cp_async_commit() { asm volatile("cp.async.commi
 __device__ __forceinline__ void cp_async_wait_prev() { asm volatile("cp.async.wait_group 1;" ::: "memory"); }
 #endif
 
+#if !defined(MDQN_CUDA_HOST_EMULATION)
+// One 16-byte global store. Assigning a make_float4 through a float4* compiled to four 4-byte
+// st.global.f32 here (PTX of the chunked kernel; ncu: 4 of each sector's 32 bytes per request).
+__device__ __forceinline__ void st_global_v4(float* p, float a, float b, float c, float d) {
+  asm volatile("st.global.v4.f32 [%0], {%1, %2, %3, %4};" ::"l"(p), "f"(a), "f"(b), "f"(c), "f"(d) : "memory");
+}
+#endif
+
 // Stores a lane's K outputs from t0 (16-byte stores when the row allows), guarded at L.
 template <int K>
 __device__ __forceinline__ void ck_store(float* base, int64_t stride, int64_t t0, int64_t L, bool vec,
                                          const float (&v)[K]) {
   static_assert(K % 4 == 0, "whole float4s");
   if (vec && t0 + K <= L) {
-    float4* q = reinterpret_cast<float4*>(base + t0);
 #pragma unroll
-    for (int j = 0; j < K / 4; ++j) q[j] = make_float4(v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]);
+    for (int j = 0; j < K / 4; ++j) st_global_v4(base + t0 + 4 * j, v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]);
     return;
   }
 #pragma unroll

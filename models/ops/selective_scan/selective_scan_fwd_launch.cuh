@@ -28,6 +28,8 @@ void with_chunked_cfg(int v, F&& f) {
     case 4: f(CkCfg4{}); break;
     case 5: f(CkCfg5{}); break;
     case 6: f(CkCfg6{}); break;
+    case 7: f(CkCfg7{}); break;
+    case 8: f(CkCfg8{}); break;
     default: f(CkCfg0{}); break;
   }
 }
