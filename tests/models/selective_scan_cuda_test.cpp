@@ -258,7 +258,7 @@ struct ForceFwdKernel {
 };
 
 // Runs fn once per long-sequence forward: each mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT
-// 0 .. kChunkedFwdVariants - 1; CkCfg0..8) and the rows kernel (selective_scan_rows.cuh) with and without its FMA-pipe
+// 0 .. kChunkedFwdVariants - 1; CkCfg0..9) and the rows kernel (selective_scan_rows.cuh) with and without its FMA-pipe
 // exp2, each forced through MDQN_SCAN_FWD.
 template <typename F>
 void for_each_long_fwd(F&& fn) {
@@ -353,7 +353,7 @@ TEST_CASE("selective_scan cuda: the forward kernel chosen by shape", "[models][s
   Shape s;
   s.L = 64;
   const auto in = leaves(make_inputs(s, 7), torch::kCUDA, torch::kFloat32);
-  for (const char* knob : {"MDQN_SCAN_CK_VARIANT=9", "MDQN_SCAN_RW_POLY=yes"}) {
+  for (const char* knob : {"MDQN_SCAN_CK_VARIANT=12", "MDQN_SCAN_RW_POLY=yes"}) {
     const std::string kv(knob), name = kv.substr(0, kv.find('='));
     setenv(name.c_str(), kv.substr(kv.find('=') + 1).c_str(), 1);
     const ForceFwdKernel force(name == "MDQN_SCAN_RW_POLY" ? "rows" : "chunked");
