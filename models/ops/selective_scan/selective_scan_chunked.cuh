@@ -41,8 +41,7 @@ struct CkCfg {
 // 7: 8 lanes x 16 steps (a 128-step scan), z late: the shuffle scan, the per-state shared-memory
 //    reads and the loop (about 40 of the ~100 instructions per state at 8 steps, ncu) serve twice
 //    the steps, at 2 blocks per SM (64 channels);
-// 8: 4 lanes x 16 steps (2 shuffle rounds), z late, 2 blocks per SM (128 channels);
-// 9: 2 lanes x 16 steps (1 shuffle round), z late, 2 blocks per SM (256 channels: one wave at (16, 2048)).
+// 8: 4 lanes x 16 steps (2 shuffle rounds), z late, 2 blocks per SM (128 channels).
 // 8 is the default (kChunkedFwdVariant): on an H200 (docs/performance.md) the fastest at 4 of 6
 // shapes, 5-14% ahead of 2 there, and 1% and 5% behind 2 at the other two.
 using CkCfg0 = CkCfg<8, 8, 2, 2>;
@@ -54,7 +53,6 @@ using CkCfg5 = CkCfg<4, 8, 1, 4, 4>;
 using CkCfg6 = CkCfg<8, 8, 1, 3, 8, false>;
 using CkCfg7 = CkCfg<8, 8, 1, 2, 16, false>;
 using CkCfg8 = CkCfg<4, 8, 1, 2, 16, false>;
-using CkCfg9 = CkCfg<2, 8, 1, 2, 16, false>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 
