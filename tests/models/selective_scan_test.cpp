@@ -108,6 +108,12 @@ TEST_CASE("selective_scan: the register-resident row kernels and the generic loo
           check_against_reference(c);
         }
     }
+  // A value other than 0 or 1 is an error naming the variable, not a silent "on".
+  setenv("MDQN_SCAN_ROWS", "off", 1);
+  Case c;
+  c.N = 8;
+  CHECK_THROWS_WITH(run_fused(make_inputs(c, torch::kFloat32), c.softplus),
+                    Catch::Matchers::Contains("MDQN_SCAN_ROWS") && Catch::Matchers::Contains("'off'"));
   unsetenv("MDQN_SCAN_ROWS");
   mdqn::ops::cpu::force_isa(initial);
 }

@@ -73,8 +73,22 @@ const char* isa_name(Isa isa) {
   }
 }
 
+namespace {
+
+// MDQN_SCAN_ROWS=0|1 (unset or empty: 1) picks the row kernels or the generic loops. The kernels read
+// it per tile, inside parallel regions, so its value is checked here, once per call, before them:
+// anything else is an error (as for MDQN_SCAN_ISA), not a silent "on".
+void check_rows_env() {
+  const char* env = std::getenv("MDQN_SCAN_ROWS");
+  if (env && *env && !((env[0] == '0' || env[0] == '1') && env[1] == '\0'))
+    throw std::invalid_argument(std::string("MDQN_SCAN_ROWS: expected 0 or 1, got '") + env + "'");
+}
+
+}  // namespace
+
 template <typename T>
 void selective_scan_fwd(const SelectiveScanParams& p) {
+  check_rows_env();
 #if defined(MDQN_SCAN_HAVE_AVX2)
   if (active_isa() == Isa::kAvx2) return isa_avx2::selective_scan_fwd<T>(p);
 #endif
@@ -83,6 +97,7 @@ void selective_scan_fwd(const SelectiveScanParams& p) {
 
 template <typename T>
 void selective_scan_bwd(const SelectiveScanBwdParams& p) {
+  check_rows_env();
 #if defined(MDQN_SCAN_HAVE_AVX2)
   if (active_isa() == Isa::kAvx2) return isa_avx2::selective_scan_bwd<T>(p);
 #endif
