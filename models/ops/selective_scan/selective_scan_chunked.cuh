@@ -21,6 +21,8 @@ template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = tr
 struct CkCfg {
   static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS;
   static constexpr bool kZEarly = ZEARLY;
+  // 3-4 blocks per SM need most of the SM's memory as shared: the launcher asks for that carveout.
+  static constexpr bool kMaxShared = MINB > 2;
   static constexpr int kThreads = 32 * WARPS;
   static constexpr int kChunk = TL * ITEMS;               // steps per scan
   static constexpr int kRows = WARPS * (32 / TL) * CHAN;  // channels per block

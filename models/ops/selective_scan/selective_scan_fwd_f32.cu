@@ -58,8 +58,7 @@ ChunkedVariantInfo chunked_variant_info(int v) {
     using Cfg = decltype(cfg);
     const auto kernel = &detail::scan_fwd_chunked_kernel<Cfg>;
     // The launcher asks for the largest shared-memory carveout for these; so does the query.
-    if (Cfg::kMinBlocks > 2)
-      cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, cudaSharedmemCarveoutMaxShared);
+    if constexpr (Cfg::kMaxShared) detail::StreamLaunch{nullptr}.prefer_shared(kernel);
     info.channels_per_block = Cfg::kRows, info.threads = Cfg::kThreads;
     info.steps_per_lane = Cfg::kItems, info.lanes_per_channel = Cfg::kTL;
     cudaFuncAttributes a{};

@@ -38,7 +38,7 @@ void with_chunked_cfg(int v, F&& f) {
 template <class Cfg, class Launch>
 void run_chunked_fwd(const SelectiveScanParams& p, int vec, Launch& launch) {
   const auto kernel = &scan_fwd_chunked_kernel<Cfg>;
-  if constexpr (Cfg::kMinBlocks > 2) {  // 3-4 blocks per SM need most of the SM's memory as shared
+  if constexpr (Cfg::kMaxShared) {
     static const bool carveout = (launch.prefer_shared(kernel), true);
     (void)carveout;
   }
