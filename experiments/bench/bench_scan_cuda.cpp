@@ -157,7 +157,7 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
         call(mdqn::ops::selective_scan, nog);
       }));
       unsetenv("MDQN_SCAN_FWD");
-      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..8), same inputs.
+      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..10), same inputs.
       chunked_variants(r, s, nog, reps, inner);
       setenv("MDQN_SCAN_FWD", "rows", 1);  // one thread per row (selective_scan_rows.cuh)
       for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states

@@ -157,6 +157,8 @@ inline float __fdividef(float a, float b) { return a / b; }
 // Stand-ins for the kernels' inline PTX (selective_scan_chunked_util.cuh, selective_scan_kernel.cuh).
 namespace mdqn::ops::cuda::detail {
 inline float ex2_approx(float x) { return std::exp2(x); }
+inline float lg2_approx(float x) { return std::log2(x); }
+inline float rcp_approx(float x) { return 1.f / x; }
 inline void st_global_v4(float* p, float a, float b, float c, float d) { p[0] = a, p[1] = b, p[2] = c, p[3] = d; }
 inline void cp_async16(float* smem, const float* gmem) { std::memcpy(smem, gmem, 16); }
 inline void cp_async_commit() {}

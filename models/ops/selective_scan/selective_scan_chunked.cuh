@@ -17,10 +17,14 @@ namespace mdqn::ops::cuda::detail {
 // ITEMS consecutive steps per lane (4, 8 or 16: one, two or four 16-byte loads per row). ZEARLY: z is loaded
 // with u and delta at the chunk's start, so its latency hides behind the state loop (8 or 16 more
 // live registers); otherwise after the loop, where the gate needs it.
-template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true>
+// TWOPASS: per state, a lane first composes only its total map (the product of its decays as one
+// exp2 of the summed dt, the offset by a Horner chain), and after the shuffle scan walks its steps
+// again from the state entering it, h = a h + b, y += C h: one multiply per step fewer than keeping
+// every prefix map (P_i, Q_i) and forming P_i h_in + Q_i.
+template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true, bool TWOPASS = false>
 struct CkCfg {
   static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS;
-  static constexpr bool kZEarly = ZEARLY;
+  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS;
   // 3-4 blocks per SM need most of the SM's memory as shared: the launcher asks for that carveout.
   static constexpr bool kMaxShared = MINB > 2;
   static constexpr int kThreads = 32 * WARPS;
@@ -43,7 +47,8 @@ struct CkCfg {
 // 7: 8 lanes x 16 steps (a 128-step scan), z late: the shuffle scan, the per-state shared-memory
 //    reads and the loop (about 40 of the ~100 instructions per state at 8 steps, ncu) serve twice
 //    the steps, at 2 blocks per SM (64 channels);
-// 8: 4 lanes x 16 steps (2 shuffle rounds), z late, 2 blocks per SM (128 channels).
+// 8: 4 lanes x 16 steps (2 shuffle rounds), z late, 2 blocks per SM (128 channels);
+// 9, 10: 8 and 7 with the two-pass state loop (TWOPASS).
 // 8 is the default (kChunkedFwdVariant): on an H200 (docs/performance.md) the fastest at 4 of 6
 // shapes, 5-14% ahead of 2 there, and 1% and 5% behind 2 at the other two.
 using CkCfg0 = CkCfg<8, 8, 2, 2>;
@@ -55,6 +60,8 @@ using CkCfg5 = CkCfg<4, 8, 1, 4, 4>;
 using CkCfg6 = CkCfg<8, 8, 1, 3, 8, false>;
 using CkCfg7 = CkCfg<8, 8, 1, 2, 16, false>;
 using CkCfg8 = CkCfg<4, 8, 1, 2, 16, false>;
+using CkCfg9 = CkCfg<4, 8, 1, 2, 16, false, true>;
+using CkCfg10 = CkCfg<8, 8, 1, 2, 16, false, true>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 
@@ -120,8 +127,10 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
           if (z) prefetch_l2(z + d[k] * p.z_d_stride + (ts + 2 * kCkChunk) * p.z_l_stride);
         }
       }
-      float dt[kCkChan][kItems], dtu[kCkChan][kItems], y[kCkChan][kItems];
+      float dt[kCkChan][kItems], dtu[kCkChan][kItems], y[kCkChan][kItems], sdt[kCkChan];
       float zz[kCkChan][kItems];
+      // Steps of this lane before L (32-bit compares below instead of 64-bit ones per step).
+      const int valid = ts >= L ? 0 : L - ts < kItems ? static_cast<int>(L - ts) : kItems;
 #pragma unroll
       for (int k = 0; k < kCkChan; ++k) {
         float uu[kItems], dd[kItems];
@@ -129,12 +138,17 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
         load_seq<kItems>(dl + d[k] * p.delta_d_stride, p.delta_l_stride, ts, L, vec & kVecDelta, dd);
         if (Cfg::kZEarly && z) load_seq<kItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz[k]);
 #pragma unroll
+        for (int i = 0; i < kItems; ++i) dd[i] += bias[k];
+        if (p.delta_softplus) {  // one branch per chunk, not one per step
+#pragma unroll
+          for (int i = 0; i < kItems; ++i) dd[i] = softplus_fast(dd[i]);
+        }
+#pragma unroll
         for (int i = 0; i < kItems; ++i) {
-          float x = dd[i] + bias[k];
-          if (p.delta_softplus) x = softplus_fast(x);
-          dt[k][i] = ts + i < L ? x : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
+          dt[k][i] = i < valid ? dd[i] : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
           dtu[k][i] = dt[k][i] * uu[i];
           y[k][i] = Dd[k] * uu[i];
+          sdt[k] = i ? sdt[k] + dt[k][i] : dt[k][i];
         }
       }
       const int off = ck_pad(c * kCkChunk + tl * kItems);
@@ -151,16 +165,25 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
 #pragma unroll
         for (int k = 0; k < kCkChan; ++k) {
           const float A2 = sA2[row[k]][n];
-          // Inclusive composition of this lane's steps: h_i = P_i h_in + Q_i.
-          float P[kItems], Q[kItems];
+          // This lane's total map h_out = pt h_in + qt, and (one pass) every prefix h_i = P_i h_in + Q_i.
+          float P[kItems], Q[kItems], pt, qt;
+          if constexpr (Cfg::kTwoPass) {
 #pragma unroll
-          for (int i = 0; i < kItems; ++i) {
-            const float a = ex2_approx(dt[k][i] * A2), bb = dtu[k][i] * Bv[i];
-            P[i] = i ? P[i - 1] * a : a;
-            Q[i] = i ? fmaf(a, Q[i - 1], bb) : bb;
+            for (int i = 0; i < kItems; ++i) {
+              P[i] = ex2_approx(dt[k][i] * A2), Q[i] = dtu[k][i] * Bv[i];  // step i's own map (a_i, b_i)
+              qt = i ? fmaf(P[i], qt, Q[i]) : Q[i];
+            }
+            pt = ex2_approx(sdt[k] * A2);
+          } else {
+#pragma unroll
+            for (int i = 0; i < kItems; ++i) {
+              const float a = ex2_approx(dt[k][i] * A2), bb = dtu[k][i] * Bv[i];
+              P[i] = i ? P[i - 1] * a : a;
+              Q[i] = i ? fmaf(a, Q[i - 1], bb) : bb;
+            }
+            pt = P[kItems - 1], qt = Q[kItems - 1];
           }
           // Lane 0 folds the carried state in, so the scan's q is the state at each lane's end.
-          float pt = P[kItems - 1], qt = Q[kItems - 1];
           const float carry = tl == 0 ? sH[row[k]][n] : 0.f;
           if (tl == 0) qt = fmaf(pt, carry, qt);
 #pragma unroll
@@ -171,8 +194,13 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
           }
           float hin = __shfl_up_sync(0xffffffffu, qt, 1, kCkTL);
           if (tl == 0) hin = carry;
+          if constexpr (Cfg::kTwoPass) {
 #pragma unroll
-          for (int i = 0; i < kItems; ++i) y[k][i] = fmaf(Cv[i], fmaf(P[i], hin, Q[i]), y[k][i]);
+            for (int i = 0; i < kItems; ++i) hin = fmaf(P[i], hin, Q[i]), y[k][i] = fmaf(Cv[i], hin, y[k][i]);
+          } else {
+#pragma unroll
+            for (int i = 0; i < kItems; ++i) y[k][i] = fmaf(Cv[i], fmaf(P[i], hin, Q[i]), y[k][i]);
+          }
           if (tl == kCkTL - 1) sH[row[k]][n] = qt;  // read next chunk by lane 0 (after the __syncwarp)
         }
       }
@@ -181,7 +209,7 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
         if (z) {
           if (!Cfg::kZEarly) load_seq<kItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz[k]);
 #pragma unroll
-          for (int i = 0; i < kItems; ++i) y[k][i] *= __fdividef(zz[k][i], 1.f + __expf(-zz[k][i]));
+          for (int i = 0; i < kItems; ++i) y[k][i] *= silu_fast(zz[k][i]);
         }
         if (ok[k]) ck_store(out + d[k] * p.out_d_stride, p.out_l_stride, ts, L, vec & kVecOut, y[k]);
       }

@@ -18,21 +18,38 @@ constexpr int kCkRowPad = kCkTile + kCkTile / 8;
 // which without it would put lanes 0 and 4 on the same banks.
 __host__ __device__ constexpr int ck_pad(int t) { return t + (t / 32) * 4; }
 
+// The MUFU unit's exp2, log2 and reciprocal with subnormals flushed. __expf, __logf and __fdividef
+// compile to the non-ftz forms, which wrap each MUFU op in a compare and one or two rescaling
+// multiplies (SASS of the chunked kernel): 3 instructions more per call, 4 calls per step.
 #if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ float ex2_approx(float x) {
   float y;
   asm("ex2.approx.ftz.f32 %0, %1;" : "=f"(y) : "f"(x));
   return y;
 }
+__device__ __forceinline__ float lg2_approx(float x) {
+  float y;
+  asm("lg2.approx.ftz.f32 %0, %1;" : "=f"(y) : "f"(x));
+  return y;
+}
+__device__ __forceinline__ float rcp_approx(float x) {
+  float y;
+  asm("rcp.approx.ftz.f32 %0, %1;" : "=f"(y) : "f"(x));
+  return y;
+}
 #endif
 
 // Thresholded softplus with hardware exp/log: log1pf costs ~25 instructions per step, a large share
 // of the whole forward at N = 16. Below -5, 1 + e loses e's low bits, so use log1p's series there.
+// (e flushes to 0 below x = -87: softplus 0 instead of a subnormal.)
 __device__ __forceinline__ float softplus_fast(float x) {
-  const float e = __expf(x);
-  const float s = x > -5.f ? __logf(1.f + e) : e * (1.f - e * (0.5f - e * (1.f / 3.f)));
+  const float e = ex2_approx(x * 1.4426950408889634f);
+  const float s = x > -5.f ? lg2_approx(1.f + e) * 0.6931471805599453f : e * (1.f - e * (0.5f - e * (1.f / 3.f)));
   return x > 20.f ? x : s;
 }
+
+// The gate z sigmoid(z) = z / (1 + e^-z); for z < -88, e^-z = inf and the reciprocal 0.
+__device__ __forceinline__ float silu_fast(float z) { return z * rcp_approx(1.f + ex2_approx(z * -1.4426950408889634f)); }
 
 #if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ void cp_async16(float* smem, const float* gmem) {

@@ -47,7 +47,9 @@ int current_sm_count() {
 int chunked_fwd_variant() {
   const char* v = std::getenv("MDQN_SCAN_CK_VARIANT");
   if (!v || !*v) return kChunkedFwdVariant;
-  if (*v >= '0' && *v < '0' + kChunkedFwdVariants && !v[1]) return *v - '0';
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (*v >= '0' && *v <= '9' && !*end && n < kChunkedFwdVariants) return static_cast<int>(n);
   throw std::runtime_error(std::string("MDQN_SCAN_CK_VARIANT: expected 0..") + std::to_string(kChunkedFwdVariants - 1) +
                               ", got '" + v + "'");
 }

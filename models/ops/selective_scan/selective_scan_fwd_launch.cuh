@@ -30,6 +30,8 @@ void with_chunked_cfg(int v, F&& f) {
     case 6: f(CkCfg6{}); break;
     case 7: f(CkCfg7{}); break;
     case 8: f(CkCfg8{}); break;
+    case 9: f(CkCfg9{}); break;
+    case 10: f(CkCfg10{}); break;
     default: f(CkCfg0{}); break;
   }
 }

@@ -110,7 +110,7 @@ __global__ void __launch_bounds__(kRwThreads)
       }
       if (z) {
 #pragma unroll
-        for (int i = 0; i < kRwItems; ++i) y[i] *= __fdividef(cur.z[i], 1.f + __expf(-cur.z[i]));
+        for (int i = 0; i < kRwItems; ++i) y[i] *= silu_fast(cur.z[i]);
       }
       if (ok) ck_store(out, p.out_l_stride, t0, L, vec & kVecOut, y);
     }
