@@ -8,6 +8,7 @@
 // y += C h is accumulated over n in registers. B and C, shared by all the block's channels, are
 // staged in shared memory one kCkTile-step tile ahead with cp.async (so L2 serves them once per
 // block, not once per channel). Only the state at each chunk's end leaves the scan (shared memory).
+#include "models/ops/selective_scan/selective_scan_chunked_state.cuh"
 #include "models/ops/selective_scan/selective_scan_stage.cuh"
 
 namespace mdqn::ops::cuda::detail {
@@ -21,9 +22,10 @@ namespace mdqn::ops::cuda::detail {
 // exp2 of the summed dt, the offset by a Horner chain), and after the shuffle scan walks its steps
 // again from the state entering it, h = a h + b, y += C h: one multiply per step fewer than keeping
 // every prefix map (P_i, Q_i) and forming P_i h_in + Q_i.
-template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true, bool TWOPASS = false>
+// NS: states per iteration of the state loop (1 or 2; ck_state_maps).
+template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true, bool TWOPASS = false, int NS = 1>
 struct CkCfg {
-  static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS;
+  static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS, kStates = NS;
   static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS;
   // 3-4 blocks per SM need most of the SM's memory as shared: the launcher asks for that carveout.
   static constexpr bool kMaxShared = MINB > 2;
@@ -62,6 +64,9 @@ using CkCfg7 = CkCfg<8, 8, 1, 2, 16, false>;
 using CkCfg8 = CkCfg<4, 8, 1, 2, 16, false>;
 using CkCfg9 = CkCfg<4, 8, 1, 2, 16, false, true>;
 using CkCfg10 = CkCfg<8, 8, 1, 2, 16, false, true>;
+using CkCfg11 = CkCfg<4, 8, 1, 2, 8, false, true, 2>;
+using CkCfg12 = CkCfg<2, 4, 1, 4, 8, false, true, 2>;
+using CkCfg13 = CkCfg<4, 8, 1, 3, 8, false, true, 2>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 
@@ -152,56 +157,23 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
         }
       }
       const int off = ck_pad(c * kCkChunk + tl * kItems);
+      constexpr int NS = Cfg::kStates;
+      int n = 0;
 #pragma unroll 1
-      for (int n = 0; n < N; ++n) {
-        float Bv[kItems], Cv[kItems];
+      for (; n + NS <= N; n += NS) {
+        float Bv[NS][kItems], Cv[NS][kItems];
+        ck_read_bc(tileBC, n, off, Bv, Cv);
 #pragma unroll
-        for (int q = 0; q < kItems / 4; ++q) {
-          const float4 bq = *reinterpret_cast<const float4*>(&tileBC[0][n][off + 4 * q]);
-          const float4 cq = *reinterpret_cast<const float4*>(&tileBC[1][n][off + 4 * q]);
-          Bv[4 * q] = bq.x, Bv[4 * q + 1] = bq.y, Bv[4 * q + 2] = bq.z, Bv[4 * q + 3] = bq.w;
-          Cv[4 * q] = cq.x, Cv[4 * q + 1] = cq.y, Cv[4 * q + 2] = cq.z, Cv[4 * q + 3] = cq.w;
-        }
+        for (int k = 0; k < kCkChan; ++k)
+          ck_state_maps<Cfg, NS>(dt[k], dtu[k], sdt[k], Bv, Cv, &sA2[row[k]][n], &sH[row[k]][n], tl, y[k]);
+      }
+      if constexpr (NS > 1) {  // an odd last state: N is odd
+        if (n < N) {
+          float Bv[1][kItems], Cv[1][kItems];
+          ck_read_bc(tileBC, n, off, Bv, Cv);
 #pragma unroll
-        for (int k = 0; k < kCkChan; ++k) {
-          const float A2 = sA2[row[k]][n];
-          // This lane's total map h_out = pt h_in + qt, and (one pass) every prefix h_i = P_i h_in + Q_i.
-          float P[kItems], Q[kItems], pt, qt;
-          if constexpr (Cfg::kTwoPass) {
-#pragma unroll
-            for (int i = 0; i < kItems; ++i) {
-              P[i] = ex2_approx(dt[k][i] * A2), Q[i] = dtu[k][i] * Bv[i];  // step i's own map (a_i, b_i)
-              qt = i ? fmaf(P[i], qt, Q[i]) : Q[i];
-            }
-            pt = ex2_approx(sdt[k] * A2);
-          } else {
-#pragma unroll
-            for (int i = 0; i < kItems; ++i) {
-              const float a = ex2_approx(dt[k][i] * A2), bb = dtu[k][i] * Bv[i];
-              P[i] = i ? P[i - 1] * a : a;
-              Q[i] = i ? fmaf(a, Q[i - 1], bb) : bb;
-            }
-            pt = P[kItems - 1], qt = Q[kItems - 1];
-          }
-          // Lane 0 folds the carried state in, so the scan's q is the state at each lane's end.
-          const float carry = tl == 0 ? sH[row[k]][n] : 0.f;
-          if (tl == 0) qt = fmaf(pt, carry, qt);
-#pragma unroll
-          for (int o = 1; o < kCkTL; o *= 2) {
-            const float pp = __shfl_up_sync(0xffffffffu, pt, o, kCkTL);
-            const float qp = __shfl_up_sync(0xffffffffu, qt, o, kCkTL);
-            if (tl >= o) qt = fmaf(pt, qp, qt), pt *= pp;
-          }
-          float hin = __shfl_up_sync(0xffffffffu, qt, 1, kCkTL);
-          if (tl == 0) hin = carry;
-          if constexpr (Cfg::kTwoPass) {
-#pragma unroll
-            for (int i = 0; i < kItems; ++i) hin = fmaf(P[i], hin, Q[i]), y[k][i] = fmaf(Cv[i], hin, y[k][i]);
-          } else {
-#pragma unroll
-            for (int i = 0; i < kItems; ++i) y[k][i] = fmaf(Cv[i], fmaf(P[i], hin, Q[i]), y[k][i]);
-          }
-          if (tl == kCkTL - 1) sH[row[k]][n] = qt;  // read next chunk by lane 0 (after the __syncwarp)
+          for (int k = 0; k < kCkChan; ++k)
+            ck_state_maps<Cfg, 1>(dt[k], dtu[k], sdt[k], Bv, Cv, &sA2[row[k]][n], &sH[row[k]][n], tl, y[k]);
         }
       }
 #pragma unroll

@@ -32,6 +32,9 @@ void with_chunked_cfg(int v, F&& f) {
     case 8: f(CkCfg8{}); break;
     case 9: f(CkCfg9{}); break;
     case 10: f(CkCfg10{}); break;
+    case 11: f(CkCfg11{}); break;
+    case 12: f(CkCfg12{}); break;
+    case 13: f(CkCfg13{}); break;
     default: f(CkCfg0{}); break;
   }
 }
