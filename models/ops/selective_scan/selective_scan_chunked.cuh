@@ -22,11 +22,14 @@ namespace mdqn::ops::cuda::detail {
 // exp2 of the summed dt, the offset by a Horner chain), and after the shuffle scan walks its steps
 // again from the state entering it, h = a h + b, y += C h: one multiply per step fewer than keeping
 // every prefix map (P_i, Q_i) and forming P_i h_in + Q_i.
-// NS: states per iteration of the state loop (1 or 2; ck_state_maps).
-template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true, bool TWOPASS = false, int NS = 1>
+// NS: states per iteration of the state loop (1 or 2; ck_state_maps). PF: the next chunk's u and delta
+// are loaded right after this chunk's state loop (in the registers its maps used), so their latency
+// hides behind the gate and the stores instead of stalling every warp at the next chunk's start.
+template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true, bool TWOPASS = false, int NS = 1,
+          bool PF = false>
 struct CkCfg {
   static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS, kStates = NS;
-  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS;
+  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS, kPrefetch = PF;
   // 3-4 blocks per SM need most of the SM's memory as shared: the launcher asks for that carveout.
   static constexpr bool kMaxShared = MINB > 2;
   static constexpr int kThreads = 32 * WARPS;
@@ -50,7 +53,10 @@ struct CkCfg {
 //    reads and the loop (about 40 of the ~100 instructions per state at 8 steps, ncu) serve twice
 //    the steps, at 2 blocks per SM (64 channels);
 // 8: 4 lanes x 16 steps (2 shuffle rounds), z late, 2 blocks per SM (128 channels);
-// 9, 10: 8 and 7 with the two-pass state loop (TWOPASS).
+// 9, 10: 8 and 7 with the two-pass state loop (TWOPASS);
+// 11-13: two-pass, 8 steps per lane, two states per iteration (NS = 2): 4 lanes at 2 and at 3 blocks
+//    per SM, and 2 lanes (one shuffle round) at 4 blocks of 4 warps;
+// 14, 15: 9 and 8 with the next chunk's u and delta loaded one chunk ahead (PF).
 // 8 is the default (kChunkedFwdVariant): on an H200 (docs/performance.md) the fastest at 4 of 6
 // shapes, 5-14% ahead of 2 there, and 1% and 5% behind 2 at the other two.
 using CkCfg0 = CkCfg<8, 8, 2, 2>;
@@ -67,6 +73,8 @@ using CkCfg10 = CkCfg<8, 8, 1, 2, 16, false, true>;
 using CkCfg11 = CkCfg<4, 8, 1, 2, 8, false, true, 2>;
 using CkCfg12 = CkCfg<2, 4, 1, 4, 8, false, true, 2>;
 using CkCfg13 = CkCfg<4, 8, 1, 3, 8, false, true, 2>;
+using CkCfg14 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true>;
+using CkCfg15 = CkCfg<4, 8, 1, 2, 16, false, false, 1, true>;
 
 using CkTileBuf = float[2][kCkNMax][kCkRowPad];  // [B or C][n][padded step]
 
@@ -108,6 +116,16 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
   const float *u = rp.u, *dl = rp.dl, *z = rp.z, *Bg = rp.Bg, *Cg = rp.Cg;
   float* out = rp.out;
   const int64_t n_tiles = (L + kCkTile - 1) / kCkTile;
+  // u and delta of this lane's steps from t0 (Cfg::kPrefetch: one chunk ahead).
+  float uu[kCkChan][kItems], dd[kCkChan][kItems];
+  const auto load_ud = [&](int64_t t0) {
+#pragma unroll
+    for (int k = 0; k < kCkChan; ++k) {
+      load_seq<kItems>(u + d[k] * p.u_d_stride, p.u_l_stride, t0, L, vec & kVecU, uu[k]);
+      load_seq<kItems>(dl + d[k] * p.delta_d_stride, p.delta_l_stride, t0, L, vec & kVecDelta, dd[k]);
+    }
+  };
+  if constexpr (Cfg::kPrefetch) load_ud(tl * kItems);
 
   stage_bc_tile<kCkThreads, kCkTile, 0, true>(sBC[0], p, Bg, Cg, 0, vec);
   cp_async_commit();
@@ -136,23 +154,22 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
       float zz[kCkChan][kItems];
       // Steps of this lane before L (32-bit compares below instead of 64-bit ones per step).
       const int valid = ts >= L ? 0 : L - ts < kItems ? static_cast<int>(L - ts) : kItems;
+      if constexpr (!Cfg::kPrefetch) load_ud(ts);
 #pragma unroll
       for (int k = 0; k < kCkChan; ++k) {
-        float uu[kItems], dd[kItems];
-        load_seq<kItems>(u + d[k] * p.u_d_stride, p.u_l_stride, ts, L, vec & kVecU, uu);
-        load_seq<kItems>(dl + d[k] * p.delta_d_stride, p.delta_l_stride, ts, L, vec & kVecDelta, dd);
         if (Cfg::kZEarly && z) load_seq<kItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz[k]);
+        float x[kItems];
 #pragma unroll
-        for (int i = 0; i < kItems; ++i) dd[i] += bias[k];
+        for (int i = 0; i < kItems; ++i) x[i] = dd[k][i] + bias[k];
         if (p.delta_softplus) {  // one branch per chunk, not one per step
 #pragma unroll
-          for (int i = 0; i < kItems; ++i) dd[i] = softplus_fast(dd[i]);
+          for (int i = 0; i < kItems; ++i) x[i] = softplus_fast(x[i]);
         }
 #pragma unroll
         for (int i = 0; i < kItems; ++i) {
-          dt[k][i] = i < valid ? dd[i] : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
-          dtu[k][i] = dt[k][i] * uu[i];
-          y[k][i] = Dd[k] * uu[i];
+          dt[k][i] = i < valid ? x[i] : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
+          dtu[k][i] = dt[k][i] * uu[k][i];
+          y[k][i] = Dd[k] * uu[k][i];
           sdt[k] = i ? sdt[k] + dt[k][i] : dt[k][i];
         }
       }
@@ -176,6 +193,7 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
             ck_state_maps<Cfg, 1>(dt[k], dtu[k], sdt[k], Bv, Cv, &sA2[row[k]][n], &sH[row[k]][n], tl, y[k]);
         }
       }
+      if constexpr (Cfg::kPrefetch) load_ud(ts + kCkChunk);  // past L: zeros, unused
 #pragma unroll
       for (int k = 0; k < kCkChan; ++k) {
         if (z) {

@@ -35,6 +35,8 @@ void with_chunked_cfg(int v, F&& f) {
     case 11: f(CkCfg11{}); break;
     case 12: f(CkCfg12{}); break;
     case 13: f(CkCfg13{}); break;
+    case 14: f(CkCfg14{}); break;
+    case 15: f(CkCfg15{}); break;
     default: f(CkCfg0{}); break;
   }
 }
