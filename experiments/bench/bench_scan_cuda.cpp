@@ -120,6 +120,9 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
       torch::NoGradGuard ng;
       call(mdqn::ops::selective_scan, nog);
     }));
+    r.rows.push_back(time_cuda("floor: fused fwd with its autograd node, no bwd " + tiny.label(), reps, 50, [&] {
+      (void)call(mdqn::ops::selective_scan, wg);
+    }));
     r.rows.push_back(time_cuda("floor: fused fwd+bwd " + tiny.label(), reps, 50, [&] {
       zero_grads(wg);
       call(mdqn::ops::selective_scan, wg).backward(wg.g);

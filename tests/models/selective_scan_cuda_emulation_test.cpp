@@ -24,13 +24,12 @@ namespace {
 namespace emu = mdqn::testing::cuda_emu;
 namespace kd = mdqn::ops::cuda::detail;
 using mdqn::ops::SelectiveScanParams;
-using mdqn::ops::detail::as_groups;
 using mdqn::testing::mismatch;
 using namespace mdqn::testing::scan;
 
 // The params the op passes its kernels for these tensors, writing into out.
 SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool softplus) {
-  SelectiveScanParams p = mdqn::ops::detail::tensor_params(in.u, in.delta, in.A, as_groups(in.B), as_groups(in.C), in.D,
+  SelectiveScanParams p = mdqn::ops::detail::tensor_params(in.u, in.delta, in.A, in.B, in.C, in.D,
                                                            in.z, in.bias, softplus);
   p.out_ptr = out.data_ptr();
   p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1), p.out_l_stride = out.stride(2);
@@ -74,9 +73,8 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   p.dout_ptr = dout.data_ptr();
   p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1), p.dout_l_stride = dout.stride(2);
   const auto blank = [](at::IntArrayRef sizes) { return torch::full(sizes, std::numeric_limits<float>::quiet_NaN()); };
-  const torch::Tensor B4 = as_groups(in.B);
   torch::Tensor du = blank(in.u.sizes()), ddelta = blank(in.u.sizes()), dA = blank(in.A.sizes());
-  torch::Tensor dB = blank(B4.sizes()), dC = blank(B4.sizes()), dD, dz, ddb;
+  torch::Tensor dB = blank(in.B.sizes()), dC = blank(in.C.sizes()), dD, dz, ddb;  // contiguous (Bsz, G, N, L)
   p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
   p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
   p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);

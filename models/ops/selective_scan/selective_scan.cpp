@@ -100,17 +100,15 @@ Dims validate(const torch::Tensor& u, const torch::Tensor& delta, const torch::T
 
 namespace detail {
 
-torch::Tensor as_groups(const torch::Tensor& X) { return X.dim() == 3 ? X.unsqueeze(1) : X; }
-
 SelectiveScanParams tensor_params(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
-                                  const torch::Tensor& B4, const torch::Tensor& C4, const torch::Tensor& D,
+                                  const torch::Tensor& B, const torch::Tensor& C, const torch::Tensor& D,
                                   const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus) {
   SelectiveScanParams p;
   p.batch = u.size(0);
   p.dim = u.size(1);
   p.seqlen = u.size(2);
   p.dstate = A.size(1);
-  p.ngroups = B4.size(1);
+  p.ngroups = B.dim() == 4 ? B.size(1) : 1;
   p.dim_per_group = p.dim / p.ngroups;
   p.delta_softplus = softplus;
   p.u_ptr = u.data_ptr();
@@ -119,12 +117,15 @@ SelectiveScanParams tensor_params(const torch::Tensor& u, const torch::Tensor& d
   p.delta_batch_stride = delta.stride(0), p.delta_d_stride = delta.stride(1), p.delta_l_stride = delta.stride(2);
   p.A_ptr = A.data_ptr();
   p.A_d_stride = A.stride(0), p.A_n_stride = A.stride(1);
-  p.B_ptr = B4.data_ptr();
-  p.B_batch_stride = B4.stride(0), p.B_group_stride = B4.stride(1);
-  p.B_n_stride = B4.stride(2), p.B_l_stride = B4.stride(3);
-  p.C_ptr = C4.data_ptr();
-  p.C_batch_stride = C4.stride(0), p.C_group_stride = C4.stride(1);
-  p.C_n_stride = C4.stride(2), p.C_l_stride = C4.stride(3);
+  // B and C as (Bsz, G, N, L), read from their strides: a (Bsz, N, L) tensor is one group (no
+  // unsqueeze view: at RL sizes each view op is host time in every forward and backward).
+  const int gi = B.dim() == 4 ? 1 : 0, o = gi;  // index of the group dimension (0: none) and the shift after it
+  p.B_ptr = B.data_ptr();
+  p.B_batch_stride = B.stride(0), p.B_group_stride = gi ? B.stride(1) : 0;
+  p.B_n_stride = B.stride(1 + o), p.B_l_stride = B.stride(2 + o);
+  p.C_ptr = C.data_ptr();
+  p.C_batch_stride = C.stride(0), p.C_group_stride = gi ? C.stride(1) : 0;
+  p.C_n_stride = C.stride(1 + o), p.C_l_stride = C.stride(2 + o);
   if (D.defined()) p.D_ptr = D.data_ptr(), p.D_stride = D.stride(0);
   if (delta_bias.defined()) p.delta_bias_ptr = delta_bias.data_ptr(), p.delta_bias_stride = delta_bias.stride(0);
   if (z.defined()) {
@@ -137,8 +138,6 @@ SelectiveScanParams tensor_params(const torch::Tensor& u, const torch::Tensor& d
 }  // namespace detail
 
 namespace {
-
-using detail::as_groups;
 
 // The device dispatch point. CUDA inputs run the float32 kernels of selective_scan_cuda.h (built
 // when MDQN_HAS_CUDA_OPS); validate() has already checked that every argument is on u's device.
@@ -184,7 +183,7 @@ torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, c
   torch::Tensor out = last_only ? torch::empty({dims.batch, dims.dim}, u.options())
                       : dense   ? torch::empty_like(delta)
                                 : torch::empty({dims.batch, dims.dim, dims.seqlen}, u.options());
-  SelectiveScanParams p = detail::tensor_params(u, delta, A, as_groups(B), as_groups(C), D, z, delta_bias, softplus);
+  SelectiveScanParams p = detail::tensor_params(u, delta, A, B, C, D, z, delta_bias, softplus);
   p.last_only = last_only;
   p.out_ptr = out.data_ptr();
   p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1);
@@ -200,6 +199,28 @@ torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, c
 }
 
 torch::Tensor value_or_undefined(const c10::optional<torch::Tensor>& t) { return t ? *t : torch::Tensor(); }
+
+// Contiguous tensors carved one after another from one reserved buffer, each part starting on a
+// 16-byte boundary; without a reservation each take() is its own torch::empty.
+class GradPool {
+ public:
+  static int64_t rounded(int64_t n) { return (n + 3) / 4 * 4; }
+  void reserve(int64_t n, const torch::TensorOptions& o) { buf_ = torch::empty({n}, o); }
+  torch::Tensor take(c10::IntArrayRef sizes, const torch::TensorOptions& o) {
+    if (!buf_.defined()) return torch::empty(sizes, o);
+    int64_t strides[8], n = 1;
+    TORCH_INTERNAL_ASSERT(sizes.size() <= 8);
+    for (int64_t i = static_cast<int64_t>(sizes.size()) - 1; i >= 0; --i) strides[i] = n, n *= sizes[i];
+    TORCH_INTERNAL_ASSERT(off_ + n <= buf_.numel(), "selective_scan: gradient pool too small");
+    torch::Tensor t = buf_.as_strided(sizes, c10::IntArrayRef(strides, sizes.size()), off_);
+    off_ += rounded(n);
+    return t;
+  }
+
+ private:
+  torch::Tensor buf_;
+  int64_t off_ = 0;
+};
 
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
@@ -234,9 +255,8 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     // forward() validated these; autograd's version counters reject any changed in place since, and
     // the engine has checked dout against out's shape (a second validate() is host time per step).
     const Dims dims{u.size(0), u.size(1), u.size(2), A.size(1), B.dim() == 4 ? B.size(1) : 1};
-    const torch::Tensor B4 = as_groups(B), C4 = as_groups(C);
     SelectiveScanBwdParams p;
-    static_cast<SelectiveScanParams&>(p) = detail::tensor_params(u, delta, A, B4, C4, D, z, delta_bias, softplus);
+    static_cast<SelectiveScanParams&>(p) = detail::tensor_params(u, delta, A, B, C, D, z, delta_bias, softplus);
     p.last_only = last_only;
     const torch::Tensor& ypre = s[8];
     TORCH_INTERNAL_ASSERT(ypre.defined() || last_only || !z.defined() || u.is_cuda(),
@@ -246,21 +266,32 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1);
     p.dout_l_stride = last_only ? 0 : dout.stride(2);
     const auto opts = u.options();
+    // On CUDA every gradient is carved from one allocation (contiguous parts, 16-byte aligned): at RL
+    // sizes each torch::empty is about 1.3 us of host time (bench floor row), and there are eight.
+    GradPool pool;
+    if (u.is_cuda()) {
+      const int64_t bdl = dims.batch * dims.dim * dims.seqlen, r = dims.dim;
+      pool.reserve((2 + z.defined()) * GradPool::rounded(bdl) + GradPool::rounded(r * dims.dstate) +
+                       GradPool::rounded(B.numel()) + GradPool::rounded(C.numel()) +
+                       (D.defined() + delta_bias.defined()) * GradPool::rounded(r),
+                   opts);
+    }
     // On the CPU du / ddelta / dz take their inputs' layout (in the Mamba block, (Bsz, L, D) memory),
     // so the elementwise and GEMM backward steps after the scan read them without strided loops or
     // copies. The CUDA kernels write the contiguous (Bsz, D, L) layout.
     auto like = [&](const torch::Tensor& x) {
       const bool channels_fastest = !u.is_cuda() && x.stride(1) < x.stride(2);
       return channels_fastest ? torch::empty({dims.batch, dims.seqlen, dims.dim}, opts).transpose(1, 2)
-                              : torch::empty({dims.batch, dims.dim, dims.seqlen}, opts);
+                              : pool.take({dims.batch, dims.dim, dims.seqlen}, opts);
     };
     torch::Tensor du = like(u), ddelta = like(delta);
-    torch::Tensor dA = torch::empty({dims.dim, dims.dstate}, opts);
-    torch::Tensor dB = torch::empty(B4.sizes(), opts), dC = torch::empty(C4.sizes(), opts);
+    torch::Tensor dA = pool.take({dims.dim, dims.dstate}, opts);
+    // The kernels write dB and dC as contiguous (Bsz, G, N, L), which is also B's and C's own shape.
+    torch::Tensor dB = pool.take(B.sizes(), opts), dC = pool.take(C.sizes(), opts);
     torch::Tensor dD, dz, ddelta_bias;
     p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
     p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
-    if (D.defined()) dD = torch::empty({dims.dim}, opts), p.dD_ptr = dD.data_ptr();
+    if (D.defined()) dD = pool.take({dims.dim}, opts), p.dD_ptr = dD.data_ptr();
     if (z.defined()) {
       dz = like(z), p.dz_ptr = dz.data_ptr();
       p.dz_batch_stride = dz.stride(0), p.dz_d_stride = dz.stride(1), p.dz_l_stride = dz.stride(2);
@@ -268,10 +299,9 @@ class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunc
     p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);
     p.ddelta_batch_stride = ddelta.stride(0), p.ddelta_d_stride = ddelta.stride(1);
     p.ddelta_l_stride = ddelta.stride(2);
-    if (delta_bias.defined()) ddelta_bias = torch::empty({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
+    if (delta_bias.defined()) ddelta_bias = pool.take({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
     run_bwd(p, u);
-    return {du,          ddelta,         dA, dB.view(B.sizes()), dC.view(C.sizes()), dD, dz,
-            ddelta_bias, torch::Tensor(), torch::Tensor()};
+    return {du, ddelta, dA, dB, dC, dD, dz, ddelta_bias, torch::Tensor(), torch::Tensor()};
   }
 };
 

@@ -68,7 +68,7 @@ struct ScanBwdWorkspace {
 constexpr int64_t kChunkedFwdMinLen = 32;
 /// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..15); the
 /// environment variable MDQN_SCAN_CK_VARIANT=0..15 overrides it (benchmark and tests).
-constexpr int kChunkedFwdVariant = 8;
+constexpr int kChunkedFwdVariant = 14;
 constexpr int kChunkedFwdVariants = 16;
 int chunked_fwd_variant();
 /// What the compiler and the occupancy calculator made of chunked mapping v on the current device

@@ -8,14 +8,11 @@
 
 namespace mdqn::ops::detail {
 
-/// B or C as (Bsz, G, N, L): a (Bsz, N, L) tensor is one group.
-torch::Tensor as_groups(const torch::Tensor& X);
-
-/// Sizes, element strides and pointers of a scan of these tensors, already validated; B4 and C4 as
-/// as_groups gives them, D, z and delta_bias undefined when absent. out and the backward's fields are
-/// left for the caller.
+/// Sizes, element strides and pointers of a scan of these tensors, already validated; B and C are
+/// (Bsz, N, L), one group, or (Bsz, G, N, L); D, z and delta_bias undefined when absent. out and the
+/// backward's fields are left for the caller.
 SelectiveScanParams tensor_params(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
-                                  const torch::Tensor& B4, const torch::Tensor& C4, const torch::Tensor& D,
+                                  const torch::Tensor& B, const torch::Tensor& C, const torch::Tensor& D,
                                   const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus);
 
 }  // namespace mdqn::ops::detail
