@@ -4,6 +4,8 @@
 // at RL sizes launch overhead is part of what a training step pays.
 #include <chrono>
 #include <algorithm>
+#include <functional>
+#include <vector>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -46,6 +48,28 @@ BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::f
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / inner);
   }
   return summary_row(name, ms, "ms");
+}
+
+// Alternating rounds, `inner_a` calls of a then `inner_b` calls of b, each round between device syncs:
+// the median over rounds of b's time per call over a's. The RL rows are host-bound, and on the GPU
+// machines the host's speed drifts within a run (a row's max is up to 1.8x its min): a ratio of two
+// medians measured one after the other moves with that drift, one of paired rounds much less.
+double paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
+                    const std::function<void()>& b) {
+  const auto per_call = [](int n, const std::function<void()>& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) f();
+    torch::cuda::synchronize();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
+  };
+  per_call(3, a), per_call(1, b);  // warm-up
+  std::vector<double> ratios;
+  for (int r = 0; r < rounds; ++r) {
+    const double ta = per_call(inner_a, a);
+    ratios.push_back(per_call(inner_b, b) / ta);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  return ratios[ratios.size() / 2];
 }
 
 struct Inputs {
@@ -175,8 +199,7 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     }
     r.rows.push_back(fused_fb);
     r.rows.push_back(ref_f);
-    r.ratios.push_back({"fwd speed-up over reference " + s.label(), ref_f.median / fused_f.median,
-                        big ? "" : ">= 20x", big || ref_f.median / fused_f.median >= 20});
+    if (big) r.ratios.push_back({"fwd speed-up over reference " + s.label(), ref_f.median / fused_f.median, "", true});
     if (!big) {
       // The reference backward differentiates L select() calls, each writing a full-size gradient: at
       // L = 4096 that is hours of work, so it is timed only at the RL shapes.
@@ -185,8 +208,27 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
         call(mdqn::ops::selective_scan_ref, wg).backward(wg.g);
       });
       r.rows.push_back(ref_fb);
-      r.ratios.push_back({"fwd+bwd speed-up over reference " + s.label(), ref_fb.median / fused_fb.median, ">= 20x",
-                          ref_fb.median / fused_fb.median >= 20});
+      // The rows' medians, measured one after the other, for reference; the targets are checked on
+      // paired rounds (paired_ratio).
+      r.ratios.push_back({"fwd speed-up, row medians " + s.label(), ref_f.median / fused_f.median, "", true});
+      r.ratios.push_back({"fwd+bwd speed-up, row medians " + s.label(), ref_fb.median / fused_fb.median, "", true});
+      const auto fwd = [&](ScanFn f) {
+        return [&, f] {
+          torch::NoGradGuard ng;
+          call(f, nog);
+        };
+      };
+      const auto fwd_bwd = [&](ScanFn f) {
+        return [&, f] {
+          zero_grads(wg);
+          call(f, wg).backward(wg.g);
+        };
+      };
+      const double pf = paired_ratio(reps, inner, 5, fwd(mdqn::ops::selective_scan), fwd(mdqn::ops::selective_scan_ref));
+      const double pfb =
+          paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan), fwd_bwd(mdqn::ops::selective_scan_ref));
+      r.ratios.push_back({"fwd speed-up over reference, paired rounds " + s.label(), pf, ">= 20x", pf >= 20});
+      r.ratios.push_back({"fwd+bwd speed-up over reference, paired rounds " + s.label(), pfb, ">= 20x", pfb >= 20});
     }
     const double bw_f = fwd_bytes(s) / (fused_f.median * 1e-3) / 1e12;
     const double bwd_ms = fused_fb.median - fused_f.median;
