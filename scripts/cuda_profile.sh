@@ -4,7 +4,7 @@
 # of one kernel inside `mdqn bench scan --device cuda --quick` and writes its details page
 # (speed of light, occupancy, launch statistics, warp stall reasons) to $OUT/ncu_<name>.txt.
 # Usage: bash scripts/cuda_profile.sh [name=ENV:kernel-regex ...]
-#   default: the chunked forward (its default mapping, 8) at (16,2048,4096,16), and the sequential
+#   default: the chunked forward (its default mapping, 14) at (16,2048,4096,16), and the sequential
 #   forward, the backward and its reduction at the RL shape (64,256,8,32), the bench's first shapes.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -21,8 +21,8 @@ fi
 "$ncu" --version | tail -1
 [[ -x "$bin" ]] || { echo "no $bin: run scripts/cuda_device_run.sh bench first"; exit 1; }
 profiles=("$@")
-((${#profiles[@]})) || profiles=("chunked8=MDQN_SCAN_CK_VARIANT=8:scan_fwd_chunked" "seqfwd=MDQN_SCAN_CK_VARIANT=8:scan_fwd_kernel"
-                                 "bwd=MDQN_SCAN_CK_VARIANT=8:scan_bwd_kernel" "reduce=MDQN_SCAN_CK_VARIANT=8:reduce_partials")
+((${#profiles[@]})) || profiles=("chunked14=MDQN_SCAN_CK_VARIANT=14:scan_fwd_chunked" "seqfwd=MDQN_SCAN_CK_VARIANT=14:scan_fwd_kernel"
+                                 "bwd=MDQN_SCAN_CK_VARIANT=14:scan_bwd_kernel" "reduce=MDQN_SCAN_CK_VARIANT=14:reduce_partials")
 for spec in "${profiles[@]}"; do
   name="${spec%%=*}"; rest="${spec#*=}"; envset="${rest%%:*}"; regex="${rest#*:}"
   # The bench's floor rows run first at (1,8,8,32) (--quick: 3 + 3 x 50 calls each of fwd and
