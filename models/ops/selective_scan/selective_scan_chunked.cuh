@@ -8,6 +8,8 @@
 // y += C h is accumulated over n in registers. B and C, shared by all the block's channels, are
 // staged in shared memory one kCkTile-step tile ahead with cp.async (so L2 serves them once per
 // block, not once per channel). Only the state at each chunk's end leaves the scan (shared memory).
+// The state loop's body is selective_scan_chunked_state.cuh (one or two passes over a lane's steps);
+// the mappings, and which of the loading schemes each uses, are selective_scan_chunked_cfg.cuh.
 #include "models/ops/selective_scan/selective_scan_chunked_cfg.cuh"
 #include "models/ops/selective_scan/selective_scan_chunked_state.cuh"
 #include "models/ops/selective_scan/selective_scan_stage.cuh"
