@@ -36,17 +36,19 @@ double bwd_bytes(const ScanShape& s) {
          2 * 2 * 4.0 * s.Bsz * s.N * s.L + 8.0 * s.Bsz * s.D * s.N * (nc - 1);
 }
 
+// Milliseconds per call of n calls of fn and one device sync.
+double ms_per_call(int n, const std::function<void()>& fn) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < n; ++i) fn();
+  torch::cuda::synchronize();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / n;
+}
+
 // Median milliseconds per call: `inner` calls between device syncs, `repeats` such samples.
 BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::function<void()>& fn) {
-  for (int i = 0; i < 3; ++i) fn();
-  torch::cuda::synchronize();
+  ms_per_call(3, fn);  // warm-up
   std::vector<double> ms;
-  for (int r = 0; r < repeats; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < inner; ++i) fn();
-    torch::cuda::synchronize();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / inner);
-  }
+  for (int r = 0; r < repeats; ++r) ms.push_back(ms_per_call(inner, fn));
   return summary_row(name, ms, "ms");
 }
 
@@ -56,17 +58,11 @@ BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::f
 // medians measured one after the other moves with that drift, one of paired rounds much less.
 double paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
                     const std::function<void()>& b) {
-  const auto per_call = [](int n, const std::function<void()>& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < n; ++i) f();
-    torch::cuda::synchronize();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
-  };
-  per_call(3, a), per_call(1, b);  // warm-up
+  ms_per_call(3, a), ms_per_call(1, b);  // warm-up
   std::vector<double> ratios;
   for (int r = 0; r < rounds; ++r) {
-    const double ta = per_call(inner_a, a);
-    ratios.push_back(per_call(inner_b, b) / ta);
+    const double ta = ms_per_call(inner_a, a);
+    ratios.push_back(ms_per_call(inner_b, b) / ta);
   }
   std::sort(ratios.begin(), ratios.end());
   return ratios[ratios.size() / 2];
@@ -164,35 +160,34 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     const int inner = big ? 1 : 50;
     const int rreps = big ? std::max(3, reps / 4) : reps;
     Inputs nog = make(s, false), wg = make(s, true);
-    BenchRow fused_f = time_cuda("fused fwd " + s.label(), reps, inner, [&] {
-      torch::NoGradGuard ng;
-      call(mdqn::ops::selective_scan, nog);
-    });
-    BenchRow fused_fb = time_cuda("fused fwd+bwd " + s.label(), reps, inner, [&] {
-      zero_grads(wg);
-      call(mdqn::ops::selective_scan, wg).backward(wg.g);
-    });
-    BenchRow ref_f = time_cuda("reference fwd " + s.label(), rreps, big ? 1 : 5, [&] {
-      torch::NoGradGuard ng;
-      call(mdqn::ops::selective_scan_ref, nog);
-    });
+    // One forward (no autograd node), or one forward and backward into fresh gradients, of op f.
+    const auto fwd = [&](ScanFn f) -> std::function<void()> {
+      return [&, f] {
+        torch::NoGradGuard ng;
+        call(f, nog);
+      };
+    };
+    const auto fwd_bwd = [&](ScanFn f) -> std::function<void()> {
+      return [&, f] {
+        zero_grads(wg);
+        call(f, wg).backward(wg.g);
+      };
+    };
+    BenchRow fused_f = time_cuda("fused fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan));
+    BenchRow fused_fb = time_cuda("fused fwd+bwd " + s.label(), reps, inner, fwd_bwd(mdqn::ops::selective_scan));
+    BenchRow ref_f = time_cuda("reference fwd " + s.label(), rreps, big ? 1 : 5, fwd(mdqn::ops::selective_scan_ref));
     r.rows.push_back(fused_f);
     if (big) {  // the per-row sequential kernel on the same inputs: what the chunked one replaced
       setenv("MDQN_SCAN_FWD", "seq", 1);
-      r.rows.push_back(time_cuda("sequential-kernel fwd " + s.label(), reps, inner, [&] {
-        torch::NoGradGuard ng;
-        call(mdqn::ops::selective_scan, nog);
-      }));
+      r.rows.push_back(time_cuda("sequential-kernel fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan)));
       unsetenv("MDQN_SCAN_FWD");
-      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..10), same inputs.
+      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..15), same inputs.
       chunked_variants(r, s, nog, reps, inner);
       setenv("MDQN_SCAN_FWD", "rows", 1);  // one thread per row (selective_scan_rows.cuh)
       for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states
         setenv("MDQN_SCAN_RW_POLY", poly, 1);
-        r.rows.push_back(time_cuda(std::string("rows-kernel poly ") + poly + " fwd " + s.label(), reps, inner, [&] {
-          torch::NoGradGuard ng;
-          call(mdqn::ops::selective_scan, nog);
-        }));
+        r.rows.push_back(
+            time_cuda(std::string("rows-kernel poly ") + poly + " fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan)));
       }
       unsetenv("MDQN_SCAN_RW_POLY");
       unsetenv("MDQN_SCAN_FWD");
@@ -203,27 +198,12 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     if (!big) {
       // The reference backward differentiates L select() calls, each writing a full-size gradient: at
       // L = 4096 that is hours of work, so it is timed only at the RL shapes.
-      BenchRow ref_fb = time_cuda("reference fwd+bwd " + s.label(), rreps, 5, [&] {
-        zero_grads(wg);
-        call(mdqn::ops::selective_scan_ref, wg).backward(wg.g);
-      });
+      BenchRow ref_fb = time_cuda("reference fwd+bwd " + s.label(), rreps, 5, fwd_bwd(mdqn::ops::selective_scan_ref));
       r.rows.push_back(ref_fb);
       // The rows' medians, measured one after the other, for reference; the targets are checked on
       // paired rounds (paired_ratio).
       r.ratios.push_back({"fwd speed-up, row medians " + s.label(), ref_f.median / fused_f.median, "", true});
       r.ratios.push_back({"fwd+bwd speed-up, row medians " + s.label(), ref_fb.median / fused_fb.median, "", true});
-      const auto fwd = [&](ScanFn f) {
-        return [&, f] {
-          torch::NoGradGuard ng;
-          call(f, nog);
-        };
-      };
-      const auto fwd_bwd = [&](ScanFn f) {
-        return [&, f] {
-          zero_grads(wg);
-          call(f, wg).backward(wg.g);
-        };
-      };
       const double pf = paired_ratio(reps, inner, 5, fwd(mdqn::ops::selective_scan), fwd(mdqn::ops::selective_scan_ref));
       const double pfb =
           paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan), fwd_bwd(mdqn::ops::selective_scan_ref));

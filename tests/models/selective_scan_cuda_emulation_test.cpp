@@ -36,7 +36,7 @@ SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool s
   return p;
 }
 
-// The chunked kernel's mappings follow kChunked0 in order (CkCfg0 .. CkCfg10).
+// The chunked kernel's mappings follow kChunked0 in order (CkCfg0 .. CkCfg15).
 enum class Fwd { kSequential, kRows, kRowsPoly, kChunked0 };
 constexpr int kChunkedVariants = mdqn::ops::cuda::kChunkedFwdVariants;
 Fwd chunked(int v) { return static_cast<Fwd>(static_cast<int>(Fwd::kChunked0) + v); }

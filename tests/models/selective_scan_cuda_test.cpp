@@ -258,7 +258,7 @@ struct ForceFwdKernel {
 };
 
 // Runs fn once per long-sequence forward: each mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT
-// 0 .. kChunkedFwdVariants - 1; CkCfg0..10) and the rows kernel (selective_scan_rows.cuh) with and without its FMA-pipe
+// 0 .. kChunkedFwdVariants - 1; CkCfg0..15) and the rows kernel (selective_scan_rows.cuh) with and without its FMA-pipe
 // exp2, each forced through MDQN_SCAN_FWD.
 template <typename F>
 void for_each_long_fwd(F&& fn) {

@@ -119,13 +119,13 @@ SelectiveScanParams tensor_params(const torch::Tensor& u, const torch::Tensor& d
   p.A_d_stride = A.stride(0), p.A_n_stride = A.stride(1);
   // B and C as (Bsz, G, N, L), read from their strides: a (Bsz, N, L) tensor is one group (no
   // unsqueeze view: at RL sizes each view op is host time in every forward and backward).
-  const int gi = B.dim() == 4 ? 1 : 0, o = gi;  // index of the group dimension (0: none) and the shift after it
+  const int g = B.dim() == 4 ? 1 : 0;  // 1: a group dimension at index 1, before N and L
   p.B_ptr = B.data_ptr();
-  p.B_batch_stride = B.stride(0), p.B_group_stride = gi ? B.stride(1) : 0;
-  p.B_n_stride = B.stride(1 + o), p.B_l_stride = B.stride(2 + o);
+  p.B_batch_stride = B.stride(0), p.B_group_stride = g ? B.stride(1) : 0;
+  p.B_n_stride = B.stride(1 + g), p.B_l_stride = B.stride(2 + g);
   p.C_ptr = C.data_ptr();
-  p.C_batch_stride = C.stride(0), p.C_group_stride = gi ? C.stride(1) : 0;
-  p.C_n_stride = C.stride(1 + o), p.C_l_stride = C.stride(2 + o);
+  p.C_batch_stride = C.stride(0), p.C_group_stride = g ? C.stride(1) : 0;
+  p.C_n_stride = C.stride(1 + g), p.C_l_stride = C.stride(2 + g);
   if (D.defined()) p.D_ptr = D.data_ptr(), p.D_stride = D.stride(0);
   if (delta_bias.defined()) p.delta_bias_ptr = delta_bias.data_ptr(), p.delta_bias_stride = delta_bias.stride(0);
   if (z.defined()) {

@@ -8,6 +8,8 @@
 
 #include <cstdint>
 
+#include "models/ops/selective_scan/selective_scan_kernel.cuh"  // kLog2e
+
 namespace mdqn::ops::cuda::detail {
 
 constexpr int kCkItems = 8;   // the rows kernel's steps per register group (two 16-byte loads per row)
@@ -39,17 +41,19 @@ __device__ __forceinline__ float rcp_approx(float x) {
 }
 #endif
 
+constexpr float kLn2 = 0.6931471805599453f;
+
 // Thresholded softplus with hardware exp/log: log1pf costs ~25 instructions per step, a large share
 // of the whole forward at N = 16. Below -5, 1 + e loses e's low bits, so use log1p's series there.
 // (e flushes to 0 below x = -87: softplus 0 instead of a subnormal.)
 __device__ __forceinline__ float softplus_fast(float x) {
-  const float e = ex2_approx(x * 1.4426950408889634f);
-  const float s = x > -5.f ? lg2_approx(1.f + e) * 0.6931471805599453f : e * (1.f - e * (0.5f - e * (1.f / 3.f)));
+  const float e = ex2_approx(x * kLog2e);
+  const float s = x > -5.f ? lg2_approx(1.f + e) * kLn2 : e * (1.f - e * (0.5f - e * (1.f / 3.f)));
   return x > 20.f ? x : s;
 }
 
 // The gate z sigmoid(z) = z / (1 + e^-z); for z < -88, e^-z = inf and the reciprocal 0.
-__device__ __forceinline__ float silu_fast(float z) { return z * rcp_approx(1.f + ex2_approx(z * -1.4426950408889634f)); }
+__device__ __forceinline__ float silu_fast(float z) { return z * rcp_approx(1.f + ex2_approx(-z * kLog2e)); }
 
 #if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ void cp_async16(float* smem, const float* gmem) {
