@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <string>
 
+#include <torch/csrc/autograd/functions/utils.h>
+
 #include "experiments/bench/benchmarks.h"
 #include "models/ops/selective_scan.h"
 #include "models/ops/selective_scan/selective_scan_ref.h"
@@ -56,12 +58,16 @@ BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::f
 // the median over rounds of b's time per call over a's. The RL rows are host-bound, and on the GPU
 // machines the host's speed drifts within a run (a row's max is up to 1.8x its min): a ratio of two
 // medians measured one after the other moves with that drift, one of paired rounds much less.
+// With `warm` > 0, each half of a round starts with that many un-timed calls of its op (then a sync):
+// a diagnostic of whether switching ops costs the first calls of a half (cold host caches).
 double paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
-                    const std::function<void()>& b) {
+                    const std::function<void()>& b, int warm = 0) {
   ms_per_call(3, a), ms_per_call(1, b);  // warm-up
   std::vector<double> ratios;
   for (int r = 0; r < rounds; ++r) {
+    if (warm) ms_per_call(warm, a);
     const double ta = ms_per_call(inner_a, a);
+    if (warm) ms_per_call(warm, b);
     ratios.push_back(ms_per_call(inner_b, b) / ta);
   }
   std::sort(ratios.begin(), ratios.end());
@@ -98,6 +104,27 @@ torch::Tensor call(ScanFn f, const Inputs& in) { return f(in.u, in.delta, in.A, 
 void zero_grads(Inputs& in) {
   for (torch::Tensor* t : {&in.u, &in.delta, &in.A, &in.B, &in.C, &in.D, &in.z, &in.bias})
     if (t->grad().defined()) t->mutable_grad() = torch::Tensor();
+}
+
+// The autograd engine's share of an 8-input op: a node of the fused op's inputs whose backward only
+// allocates their gradients (one torch::empty each, as the fused backward's GradPool carves them).
+struct NoopBackward : public torch::autograd::Node {
+  std::vector<torch::Tensor> like;
+  torch::autograd::variable_list apply(torch::autograd::variable_list&&) override {
+    torch::autograd::variable_list g;
+    for (const torch::Tensor& t : like) g.push_back(torch::empty_like(t));
+    return g;
+  }
+};
+
+torch::Tensor noop_node(const Inputs& in) {
+  const std::vector<torch::Tensor> ins{in.u, in.delta, in.A, in.B, in.C, in.D, in.z, in.bias};
+  torch::Tensor out = torch::empty_like(in.u);
+  auto node = std::shared_ptr<NoopBackward>(new NoopBackward(), torch::autograd::deleteNode);
+  node->set_next_edges(torch::autograd::collect_next_edges(ins));
+  node->like = ins;
+  torch::autograd::set_history(out, node);
+  return out;
 }
 
 // Each compiled mapping of the chunked forward (MDQN_SCAN_CK_VARIANT) on the same inputs.
@@ -146,6 +173,11 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     r.rows.push_back(time_cuda("floor: fused fwd+bwd " + tiny.label(), reps, 50, [&] {
       zero_grads(wg);
       call(mdqn::ops::selective_scan, wg).backward(wg.g);
+    }));
+    r.rows.push_back(time_cuda("floor: 8-input autograd node that only allocates its gradients, fwd+bwd " +
+                                   tiny.label(), reps, 50, [&] {
+      zero_grads(wg);
+      noop_node(wg).backward(wg.g);
     }));
     r.rows.push_back(time_cuda("floor: u * 2 fwd+bwd (one autograd node) " + tiny.label(), reps, 50, [&] {
       zero_grads(wg);
@@ -209,6 +241,10 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
           paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan), fwd_bwd(mdqn::ops::selective_scan_ref));
       r.ratios.push_back({"fwd speed-up over reference, paired rounds " + s.label(), pf, ">= 20x", pf >= 20});
       r.ratios.push_back({"fwd+bwd speed-up over reference, paired rounds " + s.label(), pfb, ">= 20x", pfb >= 20});
+      const double pfbw = paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan),
+                                       fwd_bwd(mdqn::ops::selective_scan_ref), /*warm=*/2);
+      r.ratios.push_back({"fwd+bwd speed-up, paired rounds, 2 un-timed calls before each half " + s.label(), pfbw, "",
+                          true});
     }
     const double bw_f = fwd_bytes(s) / (fused_f.median * 1e-3) / 1e12;
     const double bwd_ms = fused_fb.median - fused_f.median;

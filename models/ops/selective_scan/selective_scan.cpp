@@ -2,6 +2,9 @@
 // autograd Function around the fused kernels (anchors §3.7).
 #include "models/ops/selective_scan.h"
 
+#include <torch/csrc/autograd/functions/utils.h>
+#include <torch/csrc/autograd/saved_variable.h>
+
 #include <sstream>
 #include <string>
 #include <vector>
@@ -222,88 +225,112 @@ class GradPool {
   int64_t off_ = 0;
 };
 
-using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-class SelectiveScanFunction : public torch::autograd::Function<SelectiveScanFunction> {
+// The op's autograd node: a torch::autograd::Node holding its saved inputs and flags as members. A
+// torch::autograd::Function costs more host time per step at RL sizes (it also keeps per-input
+// metadata, a string-keyed map for the flags and copies of the saved tensors; docs/performance.md,
+// host floor rows).
+class SelectiveScanBackward : public torch::autograd::Node {
  public:
-  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& u, const torch::Tensor& delta,
-                               const torch::Tensor& A, const torch::Tensor& B, const torch::Tensor& C,
-                               const c10::optional<torch::Tensor>& Dopt, const c10::optional<torch::Tensor>& zopt,
-                               const c10::optional<torch::Tensor>& bias_opt, bool softplus, bool last_only) {
-    // Optional inputs travel as c10::optional: LibTorch 1.13 rejects undefined Tensor arguments.
-    const torch::Tensor D = value_or_undefined(Dopt), z = value_or_undefined(zopt);
-    const torch::Tensor delta_bias = value_or_undefined(bias_opt);
-    // The backward recomputes the states from the inputs; besides them it keeps only the pre-gate y
-    // (CPU, gated full scans), one value per output.
-    torch::Tensor ypre;
-    torch::Tensor out = forward_impl(u, delta, A, B, C, D, z, delta_bias, softplus, last_only, &ypre);
-    ctx->save_for_backward({u, delta, A, B, C, D, z, delta_bias, ypre});
-    ctx->saved_data["softplus"] = softplus;
-    ctx->saved_data["last_only"] = last_only;
-    return out;
+  enum Saved { kU, kDelta, kA, kB, kC, kD, kZ, kBias, kYpre, kSaved };
+  std::string name() const override { return "mdqn::ops::SelectiveScanBackward"; }
+  // After a backward without retain_graph: unpack() then reports autograd's "backward through the
+  // graph a second time" error.
+  void release_variables() override {
+    for (auto& v : saved_) v.reset_data();
   }
+  variable_list apply(variable_list&& grads) override;
 
-  static variable_list backward(AutogradContext* ctx, variable_list grad_outputs) {
-    const variable_list s = ctx->get_saved_variables();
-    const torch::Tensor &u = s[0], &delta = s[1], &A = s[2], &B = s[3], &C = s[4], &D = s[5], &z = s[6],
-                        &delta_bias = s[7];
-    const bool softplus = ctx->saved_data["softplus"].toBool();
-    const bool last_only = ctx->saved_data["last_only"].toBool();
-    torch::Tensor dout = grad_outputs[0];
-    if (!dout.defined()) dout = last_only ? torch::zeros({u.size(0), u.size(1)}, u.options()) : torch::zeros_like(u);
-    // forward() validated these; autograd's version counters reject any changed in place since, and
-    // the engine has checked dout against out's shape (a second validate() is host time per step).
-    const Dims dims{u.size(0), u.size(1), u.size(2), A.size(1), B.dim() == 4 ? B.size(1) : 1};
-    SelectiveScanBwdParams p;
-    static_cast<SelectiveScanParams&>(p) = detail::tensor_params(u, delta, A, B, C, D, z, delta_bias, softplus);
-    p.last_only = last_only;
-    const torch::Tensor& ypre = s[8];
-    TORCH_INTERNAL_ASSERT(ypre.defined() || last_only || !z.defined() || u.is_cuda(),
-                          "selective_scan: the CPU backward of a gated scan needs the forward's pre-gate y");
-    if (ypre.defined()) p.ypre_ptr = ypre.data_ptr();
-    p.dout_ptr = dout.data_ptr();
-    p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1);
-    p.dout_l_stride = last_only ? 0 : dout.stride(2);
-    const auto opts = u.options();
-    // On CUDA every gradient is carved from one allocation (contiguous parts, 16-byte aligned): at RL
-    // sizes each torch::empty is about 1.3 us of host time (bench floor row), and there are eight.
-    GradPool pool;
-    if (u.is_cuda()) {
-      const int64_t bdl = dims.batch * dims.dim * dims.seqlen, r = dims.dim;
-      pool.reserve((2 + z.defined()) * GradPool::rounded(bdl) + GradPool::rounded(r * dims.dstate) +
-                       GradPool::rounded(B.numel()) + GradPool::rounded(C.numel()) +
-                       (D.defined() + delta_bias.defined()) * GradPool::rounded(r),
-                   opts);
-    }
-    // On the CPU du / ddelta / dz take their inputs' layout (in the Mamba block, (Bsz, L, D) memory),
-    // so the elementwise and GEMM backward steps after the scan read them without strided loops or
-    // copies. The CUDA kernels write the contiguous (Bsz, D, L) layout.
-    auto like = [&](const torch::Tensor& x) {
-      const bool channels_fastest = !u.is_cuda() && x.stride(1) < x.stride(2);
-      return channels_fastest ? torch::empty({dims.batch, dims.seqlen, dims.dim}, opts).transpose(1, 2)
-                              : pool.take({dims.batch, dims.dim, dims.seqlen}, opts);
-    };
-    torch::Tensor du = like(u), ddelta = like(delta);
-    torch::Tensor dA = pool.take({dims.dim, dims.dstate}, opts);
-    // The kernels write dB and dC as contiguous (Bsz, G, N, L), which is also B's and C's own shape.
-    torch::Tensor dB = pool.take(B.sizes(), opts), dC = pool.take(C.sizes(), opts);
-    torch::Tensor dD, dz, ddelta_bias;
-    p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
-    p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
-    if (D.defined()) dD = pool.take({dims.dim}, opts), p.dD_ptr = dD.data_ptr();
-    if (z.defined()) {
-      dz = like(z), p.dz_ptr = dz.data_ptr();
-      p.dz_batch_stride = dz.stride(0), p.dz_d_stride = dz.stride(1), p.dz_l_stride = dz.stride(2);
-    }
-    p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);
-    p.ddelta_batch_stride = ddelta.stride(0), p.ddelta_d_stride = ddelta.stride(1);
-    p.ddelta_l_stride = ddelta.stride(2);
-    if (delta_bias.defined()) ddelta_bias = pool.take({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
-    run_bwd(p, u);
-    return {du, ddelta, dA, dB, dC, dD, dz, ddelta_bias, torch::Tensor(), torch::Tensor()};
-  }
+  torch::autograd::SavedVariable saved_[kSaved];
+  bool softplus_ = false, last_only_ = false;
 };
+
+torch::Tensor forward_with_node(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                                const torch::Tensor& B, const torch::Tensor& C, const torch::Tensor& D,
+                                const torch::Tensor& z, const torch::Tensor& delta_bias, bool softplus,
+                                bool last_only) {
+  // The backward recomputes the states from the inputs; besides them it keeps only the pre-gate y
+  // (CPU, gated full scans), one value per output.
+  torch::Tensor ypre;
+  torch::Tensor out;
+  {
+    const torch::NoGradGuard no_grad;
+    out = forward_impl(u, delta, A, B, C, D, z, delta_bias, softplus, last_only, &ypre);
+  }
+  auto node = std::shared_ptr<SelectiveScanBackward>(new SelectiveScanBackward(), torch::autograd::deleteNode);
+  node->set_next_edges(torch::autograd::collect_next_edges(u, delta, A, B, C, D, z, delta_bias));
+  const torch::Tensor* in[] = {&u, &delta, &A, &B, &C, &D, &z, &delta_bias, &ypre};
+  for (int i = 0; i < SelectiveScanBackward::kSaved; ++i)
+    node->saved_[i] = torch::autograd::SavedVariable(*in[i], /*is_output=*/false);
+  node->softplus_ = softplus, node->last_only_ = last_only;
+  torch::autograd::set_history(out, node);
+  return out;
+}
+
+variable_list SelectiveScanBackward::apply(variable_list&& grads) {
+  // The fused kernels record no graph: a double backward (create_graph) through this op would get
+  // constant gradients silently, so it is refused (as PyTorch's once_differentiable does).
+  TORCH_CHECK(!torch::GradMode::is_enabled(),
+              "selective_scan: double backward (create_graph=true) is not supported; its backward runs fused "
+              "kernels that record no graph");
+  torch::Tensor t[kSaved];
+  for (int i = 0; i < kSaved; ++i) t[i] = saved_[i].unpack();
+  const torch::Tensor &u = t[kU], &delta = t[kDelta], &A = t[kA], &B = t[kB], &C = t[kC], &D = t[kD], &z = t[kZ],
+                      &delta_bias = t[kBias], &ypre = t[kYpre];
+  const bool softplus = softplus_, last_only = last_only_;
+  torch::Tensor dout = grads[0];
+  if (!dout.defined()) dout = last_only ? torch::zeros({u.size(0), u.size(1)}, u.options()) : torch::zeros_like(u);
+  // The forward validated these; autograd's version counters reject any changed in place since, and
+  // the engine has checked dout against out's shape (a second validate() is host time per step).
+  const Dims dims{u.size(0), u.size(1), u.size(2), A.size(1), B.dim() == 4 ? B.size(1) : 1};
+  SelectiveScanBwdParams p;
+  static_cast<SelectiveScanParams&>(p) = detail::tensor_params(u, delta, A, B, C, D, z, delta_bias, softplus);
+  p.last_only = last_only;
+  TORCH_INTERNAL_ASSERT(ypre.defined() || last_only || !z.defined() || u.is_cuda(),
+                        "selective_scan: the CPU backward of a gated scan needs the forward's pre-gate y");
+  if (ypre.defined()) p.ypre_ptr = ypre.data_ptr();
+  p.dout_ptr = dout.data_ptr();
+  p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1);
+  p.dout_l_stride = last_only ? 0 : dout.stride(2);
+  const auto opts = u.options();
+  // On CUDA every gradient is carved from one allocation (contiguous parts, 16-byte aligned): at RL
+  // sizes each torch::empty is about 1.3 us of host time (bench floor row), and there are eight.
+  GradPool pool;
+  if (u.is_cuda()) {
+    const int64_t bdl = dims.batch * dims.dim * dims.seqlen, r = dims.dim;
+    pool.reserve((2 + z.defined()) * GradPool::rounded(bdl) + GradPool::rounded(r * dims.dstate) +
+                     GradPool::rounded(B.numel()) + GradPool::rounded(C.numel()) +
+                     (D.defined() + delta_bias.defined()) * GradPool::rounded(r),
+                 opts);
+  }
+  // On the CPU du / ddelta / dz take their inputs' layout (in the Mamba block, (Bsz, L, D) memory),
+  // so the elementwise and GEMM backward steps after the scan read them without strided loops or
+  // copies. The CUDA kernels write the contiguous (Bsz, D, L) layout.
+  auto like = [&](const torch::Tensor& x) {
+    const bool channels_fastest = !u.is_cuda() && x.stride(1) < x.stride(2);
+    return channels_fastest ? torch::empty({dims.batch, dims.seqlen, dims.dim}, opts).transpose(1, 2)
+                            : pool.take({dims.batch, dims.dim, dims.seqlen}, opts);
+  };
+  torch::Tensor du = like(u), ddelta = like(delta);
+  torch::Tensor dA = pool.take({dims.dim, dims.dstate}, opts);
+  // The kernels write dB and dC as contiguous (Bsz, G, N, L), which is also B's and C's own shape.
+  torch::Tensor dB = pool.take(B.sizes(), opts), dC = pool.take(C.sizes(), opts);
+  torch::Tensor dD, dz, ddelta_bias;
+  p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
+  p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
+  if (D.defined()) dD = pool.take({dims.dim}, opts), p.dD_ptr = dD.data_ptr();
+  if (z.defined()) {
+    dz = like(z), p.dz_ptr = dz.data_ptr();
+    p.dz_batch_stride = dz.stride(0), p.dz_d_stride = dz.stride(1), p.dz_l_stride = dz.stride(2);
+  }
+  p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);
+  p.ddelta_batch_stride = ddelta.stride(0), p.ddelta_d_stride = ddelta.stride(1);
+  p.ddelta_l_stride = ddelta.stride(2);
+  if (delta_bias.defined()) ddelta_bias = pool.take({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
+  run_bwd(p, u);
+  return {du, ddelta, dA, dB, dC, dD, dz, ddelta_bias};
+}
 
 }  // namespace
 
@@ -319,7 +346,7 @@ torch::Tensor scan(const torch::Tensor& u, const torch::Tensor& delta, const tor
                            (zt.defined() && zt.requires_grad()) || (bt.defined() && bt.requires_grad()));
   // Acting and target-network passes skip the autograd node entirely.
   if (!needs_grad) return forward_impl(u, delta, A, B, C, Dt, zt, bt, delta_softplus, last_only);
-  return SelectiveScanFunction::apply(u, delta, A, B, C, D, z, delta_bias, delta_softplus, last_only);
+  return forward_with_node(u, delta, A, B, C, Dt, zt, bt, delta_softplus, last_only);
 }
 
 }  // namespace
