@@ -25,9 +25,10 @@ profiles=("$@")
                                  "bwd=MDQN_SCAN_CK_VARIANT=14:scan_bwd_kernel" "reduce=MDQN_SCAN_CK_VARIANT=14:reduce_partials")
 for spec in "${profiles[@]}"; do
   name="${spec%%=*}"; rest="${spec#*=}"; envset="${rest%%:*}"; regex="${rest#*:}"
-  # The bench's floor rows run first at (1,8,8,32) (--quick: 3 + 3 x 50 calls each of fwd and
-  # fwd+bwd); skip their launches of the sequential kernels to reach the RL shape's.
-  skip=0; [[ "$regex" == scan_fwd_kernel ]] && skip=306; [[ "$regex" == scan_bwd_kernel || "$regex" == reduce_partials ]] && skip=153
+  # The bench's floor rows run first at (1,8,8,32) (--quick: 3 + 3 x 50 calls each of fwd, fwd with
+  # its autograd node, and fwd+bwd); skip their launches of the sequential kernels to reach the RL
+  # shape's.
+  skip=0; [[ "$regex" == scan_fwd_kernel ]] && skip=459; [[ "$regex" == scan_bwd_kernel || "$regex" == reduce_partials ]] && skip=153
   # --kill: the bench stops once its kernel is profiled (the rest of it would run under ncu).
   env "$envset" timeout 120 "$ncu" --set full --kill yes --kernel-name "regex:$regex" --launch-skip "$skip" --launch-count 1 \
     -f -o "$out/ncu_$name" "$bin" bench scan --device cuda --quick >"$out/ncu_${name}_run.log" 2>&1

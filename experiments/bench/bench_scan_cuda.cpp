@@ -55,23 +55,31 @@ BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::f
 }
 
 // Alternating rounds, `inner_a` calls of a then `inner_b` calls of b, each round between device syncs:
-// the median over rounds of b's time per call over a's. The RL rows are host-bound, and on the GPU
-// machines the host's speed drifts within a run (a row's max is up to 1.8x its min): a ratio of two
-// medians measured one after the other moves with that drift, one of paired rounds much less.
-// With `warm` > 0, each half of a round starts with that many un-timed calls of its op (then a sync):
-// a diagnostic of whether switching ops costs the first calls of a half (cold host caches).
-double paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
+// the median over rounds of b's time per call over a's, and the medians of each side's time per
+// call. The RL rows are host-bound, and on the GPU machines the host's speed drifts within a run (a
+// row's max is up to 1.8x its min): a ratio of two medians measured one after the other moves with
+// that drift, one of paired rounds much less. With `warm` > 0, each half of a round starts with that
+// many un-timed calls of its op (then a sync): a diagnostic of whether switching ops slows the first
+// calls of a half.
+struct Paired {
+  double ratio, a_ms, b_ms;
+};
+Paired paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
                     const std::function<void()>& b, int warm = 0) {
   ms_per_call(3, a), ms_per_call(1, b);  // warm-up
-  std::vector<double> ratios;
+  std::vector<double> ratios, ta, tb;
   for (int r = 0; r < rounds; ++r) {
     if (warm) ms_per_call(warm, a);
-    const double ta = ms_per_call(inner_a, a);
+    ta.push_back(ms_per_call(inner_a, a));
     if (warm) ms_per_call(warm, b);
-    ratios.push_back(ms_per_call(inner_b, b) / ta);
+    tb.push_back(ms_per_call(inner_b, b));
+    ratios.push_back(tb.back() / ta.back());
   }
-  std::sort(ratios.begin(), ratios.end());
-  return ratios[ratios.size() / 2];
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  return {median(ratios), median(ta), median(tb)};
 }
 
 struct Inputs {
@@ -236,15 +244,22 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
       // paired rounds (paired_ratio).
       r.ratios.push_back({"fwd speed-up, row medians " + s.label(), ref_f.median / fused_f.median, "", true});
       r.ratios.push_back({"fwd+bwd speed-up, row medians " + s.label(), ref_fb.median / fused_fb.median, "", true});
-      const double pf = paired_ratio(reps, inner, 5, fwd(mdqn::ops::selective_scan), fwd(mdqn::ops::selective_scan_ref));
-      const double pfb =
+      const Paired pf = paired_ratio(reps, inner, 5, fwd(mdqn::ops::selective_scan), fwd(mdqn::ops::selective_scan_ref));
+      const Paired pfb =
           paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan), fwd_bwd(mdqn::ops::selective_scan_ref));
-      r.ratios.push_back({"fwd speed-up over reference, paired rounds " + s.label(), pf, ">= 20x", pf >= 20});
-      r.ratios.push_back({"fwd+bwd speed-up over reference, paired rounds " + s.label(), pfb, ">= 20x", pfb >= 20});
-      const double pfbw = paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan),
+      const Paired pfbw = paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan),
                                        fwd_bwd(mdqn::ops::selective_scan_ref), /*warm=*/2);
-      r.ratios.push_back({"fwd+bwd speed-up, paired rounds, 2 un-timed calls before each half " + s.label(), pfbw, "",
-                          true});
+      for (const auto& [what, q] : {std::pair<const char*, const Paired&>{"fwd", pf}, {"fwd+bwd", pfb},
+                                    {"fwd+bwd (2 un-timed calls per half)", pfbw}}) {
+        r.rows.push_back({std::string("paired rounds: fused ") + what + " " + s.label(), q.a_ms, q.a_ms, q.a_ms, "ms", reps});
+        r.rows.push_back({std::string("paired rounds: reference ") + what + " " + s.label(), q.b_ms, q.b_ms, q.b_ms, "ms",
+                          reps});
+      }
+      r.ratios.push_back({"fwd speed-up over reference, paired rounds " + s.label(), pf.ratio, ">= 20x", pf.ratio >= 20});
+      r.ratios.push_back(
+          {"fwd+bwd speed-up over reference, paired rounds " + s.label(), pfb.ratio, ">= 20x", pfb.ratio >= 20});
+      r.ratios.push_back({"fwd+bwd speed-up, paired rounds, 2 un-timed calls before each half " + s.label(),
+                          pfbw.ratio, "", true});
     }
     const double bw_f = fwd_bytes(s) / (fused_f.median * 1e-3) / 1e12;
     const double bwd_ms = fused_fb.median - fused_f.median;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "models/ops/selective_scan/selective_scan_cpu.h"
+#include "models/ops/selective_scan/selective_scan_grad_pool.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
 #include "models/ops/selective_scan/selective_scan_tensor_params.h"
 #ifdef MDQN_HAS_CUDA_OPS
@@ -30,8 +31,8 @@ std::string shape_str(c10::IntArrayRef s) {
 }
 
 void check_shape(const char* name, const torch::Tensor& t, std::vector<int64_t> expected, const char* legend) {
-  TORCH_CHECK(t.sizes() == c10::IntArrayRef(expected), "selective_scan: argument '", name, "' must have shape ",
-              legend, " = ", shape_str(expected), ", got ", shape_str(t.sizes()));
+  TORCH_CHECK(t.sizes() == c10::IntArrayRef(expected), "selective_scan: argument '", name, "' must have shape ", legend,
+              " = ", shape_str(expected), ", got ", shape_str(t.sizes()));
 }
 
 void check_like_u(const char* name, const torch::Tensor& t, const torch::Tensor& u) {
@@ -65,8 +66,7 @@ int64_t check_bc(const char* name, const torch::Tensor& X, const torch::Tensor& 
 }
 
 Dims validate(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A, const torch::Tensor& B,
-              const torch::Tensor& C, const torch::Tensor& D, const torch::Tensor& z,
-              const torch::Tensor& delta_bias) {
+              const torch::Tensor& C, const torch::Tensor& D, const torch::Tensor& z, const torch::Tensor& delta_bias) {
   TORCH_CHECK(u.defined(), "selective_scan: argument 'u' is an undefined tensor");
   TORCH_CHECK(u.scalar_type() == torch::kFloat32 || u.scalar_type() == torch::kFloat64,
               "selective_scan: argument 'u' must be float32 or float64, got ", u.scalar_type());
@@ -78,12 +78,12 @@ Dims validate(const torch::Tensor& u, const torch::Tensor& delta, const torch::T
   TORCH_CHECK(A.dim() == 2 && A.size(0) == Dm, "selective_scan: argument 'A' must have shape (D, N) with D = ", Dm,
               ", got ", shape_str(A.sizes()));
   const int64_t N = A.size(1);
-  TORCH_CHECK(N >= 1 && N <= kMaxState, "selective_scan: argument 'A' has N = ", N, " states, expected 1 <= N <= ",
-              kMaxState);
+  TORCH_CHECK(N >= 1 && N <= kMaxState, "selective_scan: argument 'A' has N = ", N,
+              " states, expected 1 <= N <= ", kMaxState);
   const int64_t G = check_bc("B", B, u, N);
   const int64_t Gc = check_bc("C", C, u, N);
-  TORCH_CHECK(G == Gc, "selective_scan: arguments 'B' and 'C' must have the same number of groups, got ", G,
-              " and ", Gc);
+  TORCH_CHECK(G == Gc, "selective_scan: arguments 'B' and 'C' must have the same number of groups, got ", G, " and ",
+              Gc);
   if (D.defined()) {
     check_like_u("D", D, u);
     check_shape("D", D, {Dm}, "(D)");
@@ -203,28 +203,6 @@ torch::Tensor forward_impl(const torch::Tensor& u, const torch::Tensor& delta, c
 
 torch::Tensor value_or_undefined(const c10::optional<torch::Tensor>& t) { return t ? *t : torch::Tensor(); }
 
-// Contiguous tensors carved one after another from one reserved buffer, each part starting on a
-// 16-byte boundary; without a reservation each take() is its own torch::empty.
-class GradPool {
- public:
-  static int64_t rounded(int64_t n) { return (n + 3) / 4 * 4; }
-  void reserve(int64_t n, const torch::TensorOptions& o) { buf_ = torch::empty({n}, o); }
-  torch::Tensor take(c10::IntArrayRef sizes, const torch::TensorOptions& o) {
-    if (!buf_.defined()) return torch::empty(sizes, o);
-    int64_t strides[8], n = 1;
-    TORCH_INTERNAL_ASSERT(sizes.size() <= 8);
-    for (int64_t i = static_cast<int64_t>(sizes.size()) - 1; i >= 0; --i) strides[i] = n, n *= sizes[i];
-    TORCH_INTERNAL_ASSERT(off_ + n <= buf_.numel(), "selective_scan: gradient pool too small");
-    torch::Tensor t = buf_.as_strided(sizes, c10::IntArrayRef(strides, sizes.size()), off_);
-    off_ += rounded(n);
-    return t;
-  }
-
- private:
-  torch::Tensor buf_;
-  int64_t off_ = 0;
-};
-
 using torch::autograd::variable_list;
 
 // The op's autograd node: a torch::autograd::Node holding its saved inputs and flags as members. A
@@ -294,40 +272,40 @@ variable_list SelectiveScanBackward::apply(variable_list&& grads) {
   p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1);
   p.dout_l_stride = last_only ? 0 : dout.stride(2);
   const auto opts = u.options();
-  // On CUDA every gradient is carved from one allocation (contiguous parts, 16-byte aligned): at RL
-  // sizes each torch::empty is about 1.3 us of host time (bench floor row), and there are eight.
-  GradPool pool;
-  if (u.is_cuda()) {
-    const int64_t bdl = dims.batch * dims.dim * dims.seqlen, r = dims.dim;
-    pool.reserve((2 + z.defined()) * GradPool::rounded(bdl) + GradPool::rounded(r * dims.dstate) +
-                     GradPool::rounded(B.numel()) + GradPool::rounded(C.numel()) +
-                     (D.defined() + delta_bias.defined()) * GradPool::rounded(r),
-                 opts);
-  }
-  // On the CPU du / ddelta / dz take their inputs' layout (in the Mamba block, (Bsz, L, D) memory),
-  // so the elementwise and GEMM backward steps after the scan read them without strided loops or
-  // copies. The CUDA kernels write the contiguous (Bsz, D, L) layout.
-  auto like = [&](const torch::Tensor& x) {
-    const bool channels_fastest = !u.is_cuda() && x.stride(1) < x.stride(2);
-    return channels_fastest ? torch::empty({dims.batch, dims.seqlen, dims.dim}, opts).transpose(1, 2)
-                            : pool.take({dims.batch, dims.dim, dims.seqlen}, opts);
+  // On the CPU du / ddelta / dz take their inputs' layout where channels are fastest (in the Mamba
+  // block, (Bsz, L, D) memory), so the elementwise and GEMM backward steps after the scan read them
+  // without strided loops or copies; those three are allocated on their own. Every other gradient,
+  // and on CUDA (whose kernels write contiguous (Bsz, D, L)) all of them, comes from one GradPool.
+  detail::GradPool pool;
+  const auto channels_fastest = [&](const torch::Tensor& x) { return !u.is_cuda() && x.stride(1) < x.stride(2); };
+  const auto add_bdl = [&](const torch::Tensor& x) {
+    return !x.defined() || channels_fastest(x) ? -1 : pool.add({dims.batch, dims.dim, dims.seqlen});
   };
-  torch::Tensor du = like(u), ddelta = like(delta);
-  torch::Tensor dA = pool.take({dims.dim, dims.dstate}, opts);
+  const int iu = add_bdl(u), idelta = add_bdl(delta), iz = add_bdl(z);
+  const int iA = pool.add({dims.dim, dims.dstate});
   // The kernels write dB and dC as contiguous (Bsz, G, N, L), which is also B's and C's own shape.
-  torch::Tensor dB = pool.take(B.sizes(), opts), dC = pool.take(C.sizes(), opts);
-  torch::Tensor dD, dz, ddelta_bias;
+  const int iB = pool.add(B.sizes()), iC = pool.add(C.sizes());
+  const int iD = D.defined() ? pool.add({dims.dim}) : -1, ibias = delta_bias.defined() ? pool.add({dims.dim}) : -1;
+  pool.allocate(opts);
+  const auto bdl = [&](const torch::Tensor& x, int i) {
+    if (!x.defined()) return torch::Tensor();
+    return i >= 0 ? pool.get(i) : torch::empty({dims.batch, dims.seqlen, dims.dim}, opts).transpose(1, 2);
+  };
+  torch::Tensor du = bdl(u, iu), ddelta = bdl(delta, idelta), dz = bdl(z, iz);
+  torch::Tensor dA = pool.get(iA), dB = pool.get(iB), dC = pool.get(iC);
+  torch::Tensor dD = iD >= 0 ? pool.get(iD) : torch::Tensor();
+  torch::Tensor ddelta_bias = ibias >= 0 ? pool.get(ibias) : torch::Tensor();
   p.du_ptr = du.data_ptr(), p.ddelta_ptr = ddelta.data_ptr(), p.dA_ptr = dA.data_ptr();
   p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
-  if (D.defined()) dD = pool.take({dims.dim}, opts), p.dD_ptr = dD.data_ptr();
-  if (z.defined()) {
-    dz = like(z), p.dz_ptr = dz.data_ptr();
+  if (dD.defined()) p.dD_ptr = dD.data_ptr();
+  if (dz.defined()) {
+    p.dz_ptr = dz.data_ptr();
     p.dz_batch_stride = dz.stride(0), p.dz_d_stride = dz.stride(1), p.dz_l_stride = dz.stride(2);
   }
   p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);
   p.ddelta_batch_stride = ddelta.stride(0), p.ddelta_d_stride = ddelta.stride(1);
   p.ddelta_l_stride = ddelta.stride(2);
-  if (delta_bias.defined()) ddelta_bias = pool.take({dims.dim}, opts), p.ddelta_bias_ptr = ddelta_bias.data_ptr();
+  if (ddelta_bias.defined()) p.ddelta_bias_ptr = ddelta_bias.data_ptr();
   run_bwd(p, u);
   return {du, ddelta, dA, dB, dC, dD, dz, ddelta_bias};
 }
@@ -359,9 +337,9 @@ torch::Tensor selective_scan(const torch::Tensor& u, const torch::Tensor& delta,
 }
 
 torch::Tensor selective_scan_last(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
-                                  const torch::Tensor& B, const torch::Tensor& C,
-                                  const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
-                                  const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus) {
+                                  const torch::Tensor& B, const torch::Tensor& C, const c10::optional<torch::Tensor>& D,
+                                  const c10::optional<torch::Tensor>& z, const c10::optional<torch::Tensor>& delta_bias,
+                                  bool delta_softplus) {
   // Any other shape of u is reported by validate(); a last step needs L >= 1 on every device.
   TORCH_CHECK(!(u.defined() && u.dim() == 3 && u.size(2) == 0),
               "selective_scan_last: argument 'u' must have at least one time step (L >= 1), got shape ",
@@ -378,9 +356,9 @@ std::vector<std::string> selective_scan_cuda_variant_notes() {
   for (int v = 0; v < cuda::kChunkedFwdVariants; ++v) {
     const cuda::ChunkedVariantInfo i = cuda::chunked_variant_info(v);
     std::ostringstream o;
-    o << "chunked variant " << v << ": " << i.channels_per_block << " channels x " << i.lanes_per_channel
-      << " lanes x " << i.steps_per_lane << " steps, " << i.threads << " threads, " << i.registers << " registers, "
-      << i.local_bytes << " B local (spills), " << i.static_shared_bytes << " B shared, " << i.blocks_per_sm
+    o << "chunked variant " << v << ": " << i.channels_per_block << " channels x " << i.lanes_per_channel << " lanes x "
+      << i.steps_per_lane << " steps, " << i.threads << " threads, " << i.registers << " registers, " << i.local_bytes
+      << " B local (spills), " << i.static_shared_bytes << " B shared, " << i.blocks_per_sm
       << " blocks per SM = " << i.blocks_per_sm * i.channels_per_block << " channels per SM"
       << (v == cuda::kChunkedFwdVariant ? " (default)" : "");
     notes.push_back(o.str());
