@@ -14,7 +14,9 @@ namespace mdqn::ops {
 /// Shapes: u, delta, z (Bsz, D, L); A (D, N) with 1 <= N <= 256; B, C (Bsz, N, L) or (Bsz, G, N, L)
 /// with D % G == 0 (channel d uses group d / (D/G)); D, delta_bias (D). Every tensor must share
 /// u's dtype (float32 or float64) and device; any strides are accepted. Returns y (Bsz, D, L),
-/// contiguous. Gradients flow to every tensor input through a hand-written, deterministic backward.
+/// contiguous. Gradients flow to every tensor input through a hand-written, deterministic backward
+/// (autograd node mdqn::ops::SelectiveScanBackward). That backward is not itself differentiable: a
+/// double backward through it (create_graph=true) throws instead of returning constant gradients.
 /// Bad input throws c10::Error naming the argument with the expected and actual shape / dtype.
 torch::Tensor selective_scan(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
                              const torch::Tensor& B, const torch::Tensor& C,
