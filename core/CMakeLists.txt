@@ -11,6 +11,7 @@ add_library(mdqn_core
   checkpoint.cpp
   file_tree.cpp
   flat_optimizer.cpp
+  graphed_update.cpp
   learner.cpp
   logging.cpp
   progress.cpp
@@ -25,4 +26,8 @@ target_include_directories(mdqn_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mdqn_core
   PRIVATE spdlog::spdlog
   PUBLIC yaml-cpp::yaml-cpp mdqn::envs mdqn::replay mdqn::models)
+# CUDA graphs of the update step (run.cuda_graph) need only a LibTorch with CUDA, not nvcc.
+if(TARGET torch_cuda)
+  target_compile_definitions(mdqn_core PRIVATE MDQN_HAS_CUDA_GRAPHS)
+endif()
 mdqn_set_warnings(mdqn_core)

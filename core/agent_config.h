@@ -40,6 +40,8 @@ struct RunConfig {
   int64_t total_steps = 20000;     ///< env steps, >= 1
   int64_t seed = 0;
   std::string device = "cpu";      ///< "cpu" or "cuda"
+  /// Replay each update's forward and backward from a CUDA graph (device cuda only; learner.h).
+  bool cuda_graph = false;
   int64_t threads = 1;             ///< intra-op threads (1 is best on 2 cores; performance-notes.md)
   int64_t eval_every = 0;          ///< env steps between greedy evaluations; 0 = only at the end
   int64_t eval_episodes = 5;

@@ -37,6 +37,7 @@ void decode(ConfigReader& r, RunConfig& c) {
   r.read("total_steps", c.total_steps, int_range(1, int64_t(1) << 40));
   r.read("seed", c.seed, int_range(0, (int64_t(1) << 53)));
   r.read_choice("device", c.device, {"cpu", "cuda"});
+  r.read("cuda_graph", c.cuda_graph);
   r.read("threads", c.threads, int_range(1, 256));
   r.read("eval_every", c.eval_every, at_least(0));
   r.read("eval_episodes", c.eval_episodes, int_range(0, 100000));
@@ -91,6 +92,10 @@ ExperimentConfig decode_experiment(const std::vector<ConfigLayer>& layers) {
     decode(r, cfg.replay);
     r.finish();
   }
+  if (cfg.run.cuda_graph && cfg.run.device != "cuda") {
+    ConfigReader r = root.child("run");
+    r.add_issue("cuda_graph", "true needs device: cuda (device is '" + cfg.run.device + "')");
+  }
   {
     const int64_t to = cfg.run.summary_to_step ? cfg.run.summary_to_step : cfg.run.total_steps;
     if (cfg.run.summary_from_step >= to || to > cfg.run.total_steps) {
@@ -140,6 +145,7 @@ std::string to_yaml(const ExperimentConfig& c) {
   out << YAML::Key << "total_steps" << YAML::Value << c.run.total_steps;
   out << YAML::Key << "seed" << YAML::Value << c.run.seed;
   out << YAML::Key << "device" << YAML::Value << c.run.device;
+  out << YAML::Key << "cuda_graph" << YAML::Value << c.run.cuda_graph;
   out << YAML::Key << "threads" << YAML::Value << c.run.threads;
   out << YAML::Key << "eval_every" << YAML::Value << c.run.eval_every;
   out << YAML::Key << "eval_episodes" << YAML::Value << c.run.eval_episodes;

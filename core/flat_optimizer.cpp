@@ -94,6 +94,14 @@ double FlatAdam::clip_grad_norm(double max_norm) {
   return total;
 }
 
+torch::Tensor FlatAdam::clip_grad_norm_on_device(double max_norm) {
+  rebind();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor norm = flat_grad_.norm(2);
+  if (max_norm > 0) flat_grad_.mul_((max_norm / (norm.to(torch::kFloat64) + 1e-6)).clamp_max_(1.0));
+  return norm;
+}
+
 torch::Tensor FlatAdam::step(LossClosure closure) {
   torch::Tensor loss;
   if (closure) {

@@ -35,6 +35,11 @@ class FlatAdam : public torch::optim::Optimizer {
   /// Global L2 norm of all gradients; if `max_norm` > 0, scales them by max_norm / (norm + 1e-6)
   /// when that is below 1 (torch::nn::utils::clip_grad_norm_'s rule). Returns the norm before clipping.
   double clip_grad_norm(double max_norm);
+  /// The same clipping without a host sync (so a CUDA graph can hold it): the factor is
+  /// min(1, max_norm / (norm + 1e-6)) computed in float64 on the device, which scales the gradients
+  /// to the same bits as clip_grad_norm (a factor of 1 leaves them unchanged). Returns the norm
+  /// before clipping, a 0-dim tensor on the gradients' device.
+  torch::Tensor clip_grad_norm_on_device(double max_norm);
 
   torch::Tensor step(LossClosure closure = nullptr) override;
   void save(torch::serialize::OutputArchive& archive) const override;

@@ -1,6 +1,7 @@
 #include "core/learner.h"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace mdqn::core {
 
@@ -16,19 +17,35 @@ std::unique_ptr<FlatAdam> make_optimizer(const AgentConfig& c, models::QNetwork&
 }
 }  // namespace
 
-Learner::Learner(const AgentConfig& cfg, models::QNetwork online, models::QNetwork target, torch::Device device)
+Learner::Learner(const AgentConfig& cfg, models::QNetwork online, models::QNetwork target, torch::Device device,
+                 bool cuda_graph)
     : cfg_(cfg), online_(std::move(online)), target_(std::move(target)), device_(device) {
   target_->eval();
   for (auto& p : target_->parameters()) p.set_requires_grad(false);
   optimizer_ = make_optimizer(cfg_, online_);
+  if (cuda_graph) {
+    if (!device_.is_cuda())
+      throw std::invalid_argument("run.cuda_graph: true needs run.device: cuda, got " + device_.str());
+    graphed_ = std::make_unique<GraphedUpdate>(
+        [this](const replay::Batch& b) { return forward_backward(b); }, [this] { optimizer_->zero_flat_grad(); },
+        [this] {
+          std::vector<torch::Tensor> w;
+          for (const auto& p : online_->parameters()) w.push_back(p), w.push_back(p.grad());
+          for (const auto& p : target_->parameters()) w.push_back(p);
+          for (const auto& t : online_->buffers()) w.push_back(t);
+          for (const auto& t : target_->buffers()) w.push_back(t);
+          return w;
+        });
+  }
 }
 
-UpdateStats Learner::update(const replay::Batch& b) {
-  online_->train();
+Learner::~Learner() = default;
+
+UpdateTensors Learner::forward_backward(const replay::Batch& b) {
   // Both batches of sequences go through the networks with the CURRENT weights (FSSR).
   torch::Tensor q_all = online_->forward(b.obs);
-  torch::Tensor q = q_all.gather(1, b.actions.unsqueeze(1)).squeeze(1);
-  torch::Tensor target;
+  UpdateTensors t;
+  t.q = q_all.gather(1, b.actions.unsqueeze(1)).squeeze(1);
   {
     torch::NoGradGuard no_grad;
     torch::Tensor next_q;
@@ -38,33 +55,50 @@ UpdateStats Learner::update(const replay::Batch& b) {
     } else {
       next_q = std::get<0>(target_->forward(b.next_obs).max(1));
     }
-    target = b.rewards + b.bootstrap * next_q;
+    t.target = b.rewards + b.bootstrap * next_q;
   }
-  torch::Tensor td = q - target;
-  torch::Tensor per_sample = torch::huber_loss(q, target, at::Reduction::None, cfg_.huber_delta);
-  torch::Tensor loss = (b.weights * per_sample).mean();
-  optimizer_->zero_flat_grad();
-  loss.backward();
+  t.td = t.q - t.target;
+  torch::Tensor per_sample = torch::huber_loss(t.q, t.target, at::Reduction::None, cfg_.huber_delta);
+  t.loss = (b.weights * per_sample).mean();
+  t.loss.backward();
+  // Global norm over the flat gradient buffer (one op); clipped only when grad_clip > 0. On the
+  // device, so that the host syncs once below (and a CUDA graph can hold the whole step).
+  t.grad_norm = optimizer_->clip_grad_norm_on_device(cfg_.grad_clip);
+  return t;
+}
+
+UpdateStats Learner::update(const replay::Batch& b) {
+  online_->train();
+  UpdateTensors t;
+  if (graphed_) {
+    t = graphed_->run(b);
+  } else {
+    optimizer_->zero_flat_grad();
+    t = forward_backward(b);
+  }
   UpdateStats s;
-  // Global norm over the flat gradient buffer (one op); clipped only when grad_clip > 0.
-  s.grad_norm = optimizer_->clip_grad_norm(cfg_.grad_clip);
-  // One host sync for the three tensor checks (loss.item() below syncs anyway); checked before the
-  // optimizer step so a fault never reaches the weights.
-  const torch::Tensor finite =
-      torch::stack({torch::isfinite(q).all(), torch::isfinite(target).all(), torch::isfinite(loss)}).to(torch::kCPU);
+  // One host copy for every number the host needs: the finite checks, the norm, the loss, mean Q
+  // and |td| per sample. Checked before the optimizer step so that a fault never reaches the weights.
+  const torch::Tensor summary = torch::cat({torch::stack({torch::isfinite(t.q).all(), torch::isfinite(t.target).all(),
+                                                          torch::isfinite(t.loss)})
+                                                .to(torch::kFloat64),
+                                            torch::stack({t.grad_norm, t.loss, t.q.mean()}).to(torch::kFloat64),
+                                            t.td.detach().abs().to(torch::kFloat64)})
+                                     .to(torch::kCPU);
+  const double* v = summary.data_ptr<double>();
   const char* names[] = {"Q-values", "TD targets", "TD loss"};
   for (int i = 0; i < 3 && s.non_finite.empty(); ++i)
-    if (!finite[i].item<bool>()) s.non_finite = names[i];
+    if (v[i] == 0.0) s.non_finite = names[i];
+  s.grad_norm = v[3], s.loss = v[4], s.mean_q = v[5];
   if (s.non_finite.empty() && !std::isfinite(s.grad_norm)) s.non_finite = "gradient norm";
-  s.loss = loss.item<double>();
-  s.mean_q = q.mean().item<double>();
-  torch::Tensor abs_td = td.detach().abs().to(torch::kCPU, torch::kDouble).contiguous();
-  s.abs_td.assign(abs_td.data_ptr<double>(), abs_td.data_ptr<double>() + abs_td.numel());
+  s.abs_td.assign(v + 6, v + summary.numel());
   for (double p : s.abs_td)
     if (s.non_finite.empty() && !std::isfinite(p)) s.non_finite = "priorities";
   if (s.non_finite.empty()) optimizer_->step();
   return s;
 }
+
+int64_t Learner::graph_captures() const { return graphed_ ? graphed_->captures() : 0; }
 
 void Learner::sync_target() { models::copy_parameters(*online_, *target_, cfg_.tau); }
 

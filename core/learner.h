@@ -9,6 +9,7 @@
 
 #include "core/agent_config.h"
 #include "core/flat_optimizer.h"
+#include "core/graphed_update.h"
 #include "models/q_network.h"
 #include "replay/replay_buffer.h"
 
@@ -27,12 +28,18 @@ struct UpdateStats {
 
 class Learner {
  public:
-  Learner(const AgentConfig& cfg, models::QNetwork online, models::QNetwork target, torch::Device device);
+  /// With `cuda_graph` (run.cuda_graph; device must be CUDA) each update's forward and backward
+  /// replay from a CUDA graph (graphed_update.h); the results are those of the eager update.
+  Learner(const AgentConfig& cfg, models::QNetwork online, models::QNetwork target, torch::Device device,
+          bool cuda_graph = false);
+  ~Learner();
   /// One update: Huber(q - target) weighted by batch.weights, grad-norm clipping, optimizer step.
   /// A NaN/inf anywhere skips the step and names the quantity in UpdateStats::non_finite.
   UpdateStats update(const replay::Batch& batch);
   /// target <- online (tau = 1) or Polyak with tau.
   void sync_target();
+  /// How many times the update's CUDA graph was captured (0 without run.cuda_graph).
+  int64_t graph_captures() const;
   torch::optim::Optimizer& optimizer() { return *optimizer_; }
   models::QNetwork& online() { return online_; }
   models::QNetwork& target() { return target_; }
@@ -42,6 +49,10 @@ class Learner {
   models::QNetwork online_, target_;
   torch::Device device_;
   std::unique_ptr<FlatAdam> optimizer_;
+  std::unique_ptr<GraphedUpdate> graphed_;
+
+  /// The update's forward, loss, backward and clipping, from zero gradients; no host sync.
+  UpdateTensors forward_backward(const replay::Batch& b);
 };
 
 }  // namespace mdqn::core

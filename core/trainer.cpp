@@ -131,7 +131,7 @@ RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const 
   models::QNetwork online = make_network(cfg, obs_shape, num_actions, device);
   models::QNetwork target = make_network(cfg, obs_shape, num_actions, device);
   models::copy_parameters(*online, *target, 1.0);
-  Learner learner(a, online, target, device);
+  Learner learner(a, online, target, device, cfg.run.cuda_graph);
   replay::ReplayBuffer buffer(cfg.replay, obs_shape, a.sequence_length, a.gamma, static_cast<uint64_t>(cfg.run.seed));
   const LinearSchedule epsilon{a.eps_start, a.eps_end, a.eps_decay_steps};
   const LinearSchedule beta{cfg.replay.beta0, 1.0, cfg.run.total_steps};

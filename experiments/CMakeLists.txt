@@ -21,6 +21,7 @@ add_library(mdqn_experiments
   bench/benchmarks.cpp
   bench/bench_blas.cpp
   bench/bench_train.cpp
+  bench/bench_train_cuda.cpp
   bench/python_reference.cpp
   bench/bench_scan.cpp
   bench/bench_env.cpp

@@ -77,16 +77,22 @@ if has probe; then  # for the Pong stage: embeddable CPython, pybind11, OpenCV C
 fi
 if ((prebuilt)); then :
 elif has tests && has bench; then  # one build of both: the library's objects are shared
-  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn >"$out/build_tests.log" 2>&1 ||
+  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn_core_tests mdqn >"$out/build_tests.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
 elif has tests || has sanitize; then
-  box 300 ninja -C "$build" -j 16 mdqn_models_tests >"$out/build_tests.log" 2>&1 ||
+  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn_core_tests >"$out/build_tests.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
 fi
 if has tests; then
   box "${MDQN_TESTS_SECONDS:-240}" "$build/tests/models/mdqn_models_tests" "[cuda]" --durations yes >"$out/tests_cuda.log" 2>&1
   echo "[cuda] tests rc=$?"
   grep -vE "^[0-9.]+ s: " "$out/tests_cuda.log" | tail -40
+  # The learner's CUDA-graph update against the eager one (tests/core/learner_cuda_graph_test.cpp).
+  if [[ -x "$build/tests/core/mdqn_core_tests" ]]; then
+    box 120 "$build/tests/core/mdqn_core_tests" "[cuda]" --durations yes >"$out/tests_core_cuda.log" 2>&1
+    echo "[cuda] core tests rc=$?"
+    grep -vE "^[0-9.]+ s: " "$out/tests_core_cuda.log" | tail -30
+  fi
 fi
 if has sanitize; then
   box 120 compute-sanitizer --tool memcheck --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \

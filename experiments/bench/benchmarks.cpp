@@ -12,6 +12,8 @@ const std::vector<Benchmark>& benchmarks() {
        bench_scan_cuda},
       {"replay", "replay add+sample(64)+update cycle time and resident bytes vs the two-copies scheme", bench_replay},
       {"train", "DQN updates/s and env steps/s per encoder (--vs-python: ratio to the PyTorch reference)", bench_train},
+      {"train-cuda", "DQN updates/s on the GPU per encoder, eager vs CUDA-graph update (skips without one)",
+       bench_train_cuda},
   };
   return all;
 }

@@ -28,5 +28,7 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o);
 std::vector<BenchReport> bench_replay(const BenchOptions& o);
 /// DQN updates/s and env steps/s per encoder, vs the Python reference; experiments/bench/bench_train.cpp.
 std::vector<BenchReport> bench_train(const BenchOptions& o);
+/// DQN updates/s on the GPU, eager vs CUDA-graph update; experiments/bench/bench_train_cuda.cpp.
+std::vector<BenchReport> bench_train_cuda(const BenchOptions& o);
 
 }  // namespace mdqn::experiments

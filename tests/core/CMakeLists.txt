@@ -7,4 +7,5 @@ mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
   run_files_test.cpp
   sequence_window_test.cpp
   trainer_test.cpp
+  learner_cuda_graph_test.cpp
 )

@@ -89,6 +89,24 @@ TEST_CASE("FlatAdam: gradients accumulate into the flat buffer and clip like cli
   CHECK(torch::equal(before, fp[0].grad()));
 }
 
+TEST_CASE("FlatAdam: clipping on the device gives the host-side clipping's bits", "[core][optimizer]") {
+  // 0.1 clips, 1e6 does not (factor 1), 0 disables clipping.
+  for (const double max_norm : {0.1, 1e6, 0.0}) {
+    INFO("max_norm " << max_norm);
+    auto host_net = make_net(9), dev_net = make_net(9);
+    FlatAdam host(host_net->parameters(), FlatAdamOptions{}), dev(dev_net->parameters(), FlatAdamOptions{});
+    host.zero_flat_grad(), dev.zero_flat_grad();
+    loss_of(host_net, 2).backward();
+    loss_of(dev_net, 2).backward();
+    const double host_norm = host.clip_grad_norm(max_norm);
+    const torch::Tensor dev_norm = dev.clip_grad_norm_on_device(max_norm);
+    CHECK(dev_norm.dim() == 0);
+    CHECK(dev_norm.item<double>() == host_norm);
+    auto hp = host_net->parameters(), dp = dev_net->parameters();
+    for (size_t i = 0; i < hp.size(); ++i) CHECK(torch::equal(hp[i].grad(), dp[i].grad()));
+  }
+}
+
 TEST_CASE("FlatAdam: save/load continues identically, also after torch::load replaced the parameters",
           "[core][optimizer]") {
   mdqn::testing::TempDir dir;
