@@ -49,7 +49,8 @@ struct GraphedUpdate::Impl {
 
   bool needs_capture(const replay::Batch& b) {
     if (!graph) return true;
-    const auto now = tensors_of(b), then = tensors_of(in);
+    const auto now = tensors_of(b);
+    const auto then = tensors_of(in);
     for (size_t i = 0; i < now.size(); ++i)
       if (!same_layout(*now[i], *then[i])) return true;
     return addresses(watched()) != watched_at;
@@ -58,7 +59,8 @@ struct GraphedUpdate::Impl {
   void capture(const replay::Batch& b) {
     graph.reset();  // frees the old graph's memory pool first
     in = replay::Batch{};
-    const auto src = tensors_of(b), dst = tensors_of(in);
+    const auto src = tensors_of(b);
+    const auto dst = tensors_of(in);
     for (size_t i = 0; i < src.size(); ++i)
       if (src[i]->defined()) *dst[i] = src[i]->clone();
     const c10::DeviceIndex dev = in.obs.device().index();
@@ -118,7 +120,8 @@ UpdateTensors GraphedUpdate::run(const replay::Batch& b) {
   // Eager, before the check: zeroing also re-attaches parameters that a checkpoint load replaced.
   m.zero_grads();
   if (m.needs_capture(b)) m.capture(b);
-  const auto src = tensors_of(b), dst = tensors_of(m.in);
+  const auto src = tensors_of(b);
+  const auto dst = tensors_of(m.in);
   for (size_t i = 0; i < src.size(); ++i)
     if (src[i]->defined()) dst[i]->copy_(*src[i], /*non_blocking=*/true);
   m.graph->replay();
