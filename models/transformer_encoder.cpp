@@ -38,7 +38,7 @@ torch::Tensor CausalSelfAttentionImpl::forward(const torch::Tensor& x, bool last
   const int64_t Tq = q.size(2);
   torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) * (1.0 / std::sqrt(static_cast<double>(hd)));
   if (!last_only) {
-    const torch::Tensor future = torch::ones({T, T}, torch::TensorOptions().dtype(torch::kBool)).triu(1);
+    const torch::Tensor future = torch::ones({T, T}, torch::TensorOptions().dtype(torch::kBool).device(x.device())).triu(1);
     scores = scores.masked_fill(future, -std::numeric_limits<float>::infinity());
   }
   const torch::Tensor ctx = torch::matmul(torch::softmax(scores, -1), v);  // (B, H, Tq, hd)

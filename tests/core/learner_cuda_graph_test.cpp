@@ -78,7 +78,7 @@ TEST_CASE("Learner cuda: the CUDA-graph update gives the eager update's paramete
     return;
   }
   REQUIRE(mdqn::core::GraphedUpdate::built());
-  for (const std::string kind : {"mamba", "lstm", "dqn"}) {
+  for (const std::string kind : {"mamba", "lstm", "transformer", "dqn"}) {
     INFO("encoder " << kind);
     mdqn::core::ExperimentConfig cfg;
     cfg.model.encoder = kind;
