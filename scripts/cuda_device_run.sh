@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # On a GPU machine that reaches no package registry (shared/gpu/README.md): unpack the carried
 # Debian packages (.device-debs, with unpack-debs.sh copied beside them), build against that
-# machine's own CUDA LibTorch, run the [cuda] tests, compute-sanitizer on one case, the CUDA scan
-# benchmark and optionally a short GPU-vs-CPU training run. Logs go to $OUT (or ./out-gpu).
+# machine's own CUDA LibTorch, run the [cuda] tests (the models' and the learner's),
+# compute-sanitizer on one case, the CUDA scan and update benchmarks and optionally a short
+# GPU-vs-CPU training run. Logs go to $OUT (or ./out-gpu).
 # Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe] [pong]
 #   (default: the first four; probe prints what an ALE/Pong build there would need; pong trains
 #   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below)
@@ -116,6 +117,10 @@ if has bench && [[ -x "$build/mdqn" ]]; then
   box "${MDQN_BENCH_SECONDS:-240}" "$build/mdqn" bench scan --device cuda --repeats 20 >"$out/bench.log" 2>&1
   echo "bench rc=$?"
   cat "$out/bench.log"
+  # Eager vs CUDA-graph updates; cuDNN's per-call warning about the flat LSTM weights is dropped.
+  box 150 "$build/mdqn" bench train-cuda --repeats 10 2>&1 | grep -v "RNN module weights are not part" >"$out/bench_train_cuda.log"
+  echo "bench train-cuda rc=${PIPESTATUS[0]}"
+  cat "$out/bench_train_cuda.log"
 fi
 if has train && [[ -x "$build/mdqn" && -n "${MDQN_TRAIN_CONFIG:-}" ]]; then
   for dev in cuda cpu; do

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -87,9 +88,10 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
       loss_gap = std::max(loss_gap, std::abs(se.loss - sg.loss));
     }
     const double pdiff = max_param_diff(eager.online(), graphed.online());
-    r.notes.push_back(kind + ": after 8 identical updates, max |param eager - graph| = " + std::to_string(pdiff) +
-                      ", max |loss gap| = " + std::to_string(loss_gap) +
-                      ", graph captures = " + std::to_string(graphed.graph_captures()));
+    std::ostringstream note;
+    note << kind << ": after 8 identical updates, max |param eager - graph| = " << pdiff
+         << ", max |loss gap| = " << loss_gap << ", graph captures = " << graphed.graph_captures();
+    r.notes.push_back(note.str());
     std::vector<double> re, rg;
     rate(3, eager, batches[0]), rate(3, graphed, batches[0]);  // warm-up
     for (int i = 0; i < rounds; ++i) {
