@@ -51,6 +51,9 @@ TEST_CASE("Experiment config: unknown sections and cross-field rules", "[core][c
   // section's), found by the libFuzzer harness, which wants every error to name the file.
   const auto d = dir.write("d.yaml", "run: {}\nmodel:\n  d_model: 100\n");
   CHECK_THAT(error_of(d), Catch::Contains(d + ":3: model.transformer.n_heads: expected a divisor"));
+  // A CUDA-graph update needs the CUDA device.
+  const auto g = dir.write("g.yaml", "run:\n  device: cpu\n  cuda_graph: true\n");
+  CHECK_THAT(error_of(g), Catch::Contains(g + ":3: run.cuda_graph: true needs device: cuda (device is 'cpu')"));
 }
 
 TEST_CASE("Experiment config: env ids and options are checked by the env", "[core][config]") {
