@@ -125,8 +125,11 @@ __device__ __forceinline__ void prefetch_l2(const float* q) { asm volatile("pref
 
 // Forward in KT-step chunks, or (kCheckpoint) the backward's checkpoint pass: no output, the state
 // entering chunk c >= 1 goes to states[((b * dim + d) * (n_chunks - 1) + c - 1) * N + n].
+// Four resident blocks (32 warps per SM) where 64 registers suffice without spills (ptxas, sm_90:
+// 1 or 2 states per lane and at least 4 lanes): at RL sizes the kernel waits on memory, and more
+// warps hide more of it. The others spilled at 64 (4 states: 104 bytes) and keep three.
 template <int W, int S, int KT, bool kCheckpoint>
-__global__ void __launch_bounds__(kScanThreads, 3)
+__global__ void __launch_bounds__(kScanThreads, (S <= 2 && W >= 4) ? 4 : 3)
     scan_fwd_kernel(const SelectiveScanParams p, int vec, float* __restrict__ states, int64_t n_chunks) {
   constexpr int kRows = kScanThreads / W, kPer = per_lane<W, KT>();
   __shared__ float2 bc[kRows][KT];  // (dt, dt * u) of each step, broadcast to the row's lanes
@@ -179,24 +182,34 @@ __global__ void __launch_bounds__(kScanThreads, 3)
       prefetch_l2(dl + tl * p.delta_l_stride);
       if (z && !kCheckpoint) prefetch_l2(z + tl * p.z_l_stride);
     }
-    float uo[kPer];
-    __syncwarp();  // the previous chunk's reads of bc are done
-#pragma unroll
-    for (int j = 0; j < kPer; ++j) {
-      const int64_t t = t0 + step_of<W, KT>(lane, j);
-      const bool ok = t < L;
-      uo[j] = ok ? u[t * p.u_l_stride] : 0.f;
-      float dt = (ok ? dl[t * p.delta_l_stride] : 0.f) + bias;
-      if (p.delta_softplus) dt = softplus_f(dt);
-      bc[rib][step_of<W, KT>(lane, j)] = make_float2(dt, dt * uo[j]);
-    }
-    __syncwarp();
+    // Every global load of the chunk is issued before the first use of any: B, C, u, delta and z
+    // arrive in one memory round trip. At RL sizes a row is one chunk, so otherwise each of three
+    // dependent phases (u/delta, then B/C after the barrier, then z after the reduction) waited its
+    // own round trip.
     float Bv[S][KT], Cv[S][KT], acc[KT];
 #pragma unroll
     for (int s = 0; s < S; ++s) {
       load_seq<KT>(Brow[s], p.B_l_stride, t0, L, vec & kVecB, Bv[s]);
       if constexpr (!kCheckpoint) load_seq<KT>(Crow[s], p.C_l_stride, t0, L, vec & kVecC, Cv[s]);
     }
+    float uo[kPer], dto[kPer], zo[kPer];
+#pragma unroll
+    for (int j = 0; j < kPer; ++j) {
+      const int64_t t = t0 + step_of<W, KT>(lane, j);
+      const bool ok = t < L;
+      uo[j] = ok ? u[t * p.u_l_stride] : 0.f;
+      dto[j] = ok ? dl[t * p.delta_l_stride] : 0.f;
+      zo[j] = 0.f;
+      if constexpr (!kCheckpoint) zo[j] = z && ok ? z[t * p.z_l_stride] : 0.f;
+    }
+    __syncwarp();  // the previous chunk's reads of bc are done
+#pragma unroll
+    for (int j = 0; j < kPer; ++j) {
+      float dt = dto[j] + bias;
+      if (p.delta_softplus) dt = softplus_f(dt);
+      bc[rib][step_of<W, KT>(lane, j)] = make_float2(dt, dt * uo[j]);
+    }
+    __syncwarp();
 #pragma unroll
     for (int k = 0; k < KT; ++k) {
       acc[k] = 0.f;
@@ -215,10 +228,7 @@ __global__ void __launch_bounds__(kScanThreads, 3)
         const int64_t t = t0 + step_of<W, KT>(lane, j);
         if (!row_ok || !owner_lane<W, KT>(lane) || t >= L) continue;
         float y = acc[j] + Dd * uo[j];
-        if (z) {
-          const float zt = z[t * p.z_l_stride];
-          y *= zt * sigmoid_f(zt);
-        }
+        if (z) y *= zo[j] * sigmoid_f(zo[j]);
         out[t * p.out_l_stride] = y;
       }
     }
