@@ -1,6 +1,7 @@
 // QNetwork assembly, input checks, and the target-network update.
 #include "models/q_network.h"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -32,6 +33,16 @@ std::vector<torch::Tensor> QNetworkImpl::no_weight_decay_parameters() const {
       out.push_back(item.value());
   }
   return out;
+}
+
+double max_parameter_difference(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto pa = a.parameters(), pb = b.parameters();
+  if (pa.size() != pb.size())
+    throw std::invalid_argument("max_parameter_difference: modules have " + std::to_string(pa.size()) + " and " +
+                                std::to_string(pb.size()) + " parameters");
+  double d = 0;
+  for (size_t i = 0; i < pa.size(); ++i) d = std::max(d, (pa[i] - pb[i]).abs().max().item<double>());
+  return d;
 }
 
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to, double tau) {

@@ -43,4 +43,8 @@ TORCH_MODULE(QNetwork);
 /// Throws std::invalid_argument when tau is outside [0, 1] or the two modules' names / shapes differ.
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to, double tau = 1.0);
 
+/// max |a - b| over the two modules' parameters, in order (tests and benchmarks that compare two
+/// training paths). Throws std::invalid_argument when the parameter counts differ.
+double max_parameter_difference(const torch::nn::Module& a, const torch::nn::Module& b);
+
 }  // namespace mdqn::models

@@ -335,4 +335,19 @@ size_t naive_sequence_bytes(int64_t capacity, int64_t obs_bytes, int64_t sequenc
   return static_cast<size_t>(capacity) * 2 * static_cast<size_t>(sequence_length) * static_cast<size_t>(obs_bytes);
 }
 
+Batch random_batch(int64_t B, int64_t T, const std::vector<int64_t>& obs_shape, int64_t num_actions,
+                   torch::Device device) {
+  const auto o = torch::TensorOptions().device(device);
+  std::vector<int64_t> sh{B, T};
+  sh.insert(sh.end(), obs_shape.begin(), obs_shape.end());
+  Batch b;
+  b.obs = torch::randn(sh, o);
+  b.next_obs = torch::randn(sh, o);
+  b.actions = torch::randint(0, num_actions, {B}, o.dtype(torch::kInt64));
+  b.rewards = torch::rand({B}, o);
+  b.bootstrap = torch::full({B}, 0.8, o);
+  b.weights = torch::rand({B}, o) * 0.5 + 0.5;
+  return b;
+}
+
 }  // namespace mdqn::replay

@@ -29,6 +29,12 @@ struct Batch {
   std::vector<int64_t> indices;  ///< slot of each row, for update_priorities
 };
 
+/// A batch of B sequences of T observations of `obs_shape` with random contents (normal observations,
+/// uniform actions in [0, num_actions), rewards in [0, 1), bootstrap 0.8, IS weights in [0.5, 1)) on
+/// `device`, from torch's generator; no indices. For timing and testing a learner without an env.
+Batch random_batch(int64_t B, int64_t T, const std::vector<int64_t>& obs_shape, int64_t num_actions,
+                   torch::Device device);
+
 /// Stores an episode stream and samples sequences from it.
 ///
 ///   begin_episode(o_0); add(a_0, r_0, o_1, term, trunc); add(a_1, r_1, o_2, ...); ...

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <torch/cuda.h>
+
 namespace mdqn::experiments {
 
 double median(std::vector<double> v) {
@@ -30,6 +32,13 @@ BenchRow time_ms(const std::string& name, int repeats, int warmup, const std::fu
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   return summary_row(name, ms, "ms");
+}
+
+double cuda_ms_per_call(int n, const std::function<void()>& fn) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < n; ++i) fn();
+  torch::cuda::synchronize();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / n;
 }
 
 BenchRow summary_row(const std::string& name, const std::vector<double>& samples, const std::string& unit) {

@@ -50,6 +50,9 @@ BenchRow time_ms(const std::string& name, int repeats, int warmup, const std::fu
 double median(std::vector<double> v);
 /// A row from a non-empty sample: its median, min and max, and its size as the repeat count.
 BenchRow summary_row(const std::string& name, const std::vector<double>& samples, const std::string& unit);
+/// Milliseconds per call of n calls of fn followed by one CUDA device sync (the GPU benchmarks: the
+/// host clock then covers the device work the calls queued).
+double cuda_ms_per_call(int n, const std::function<void()>& fn);
 
 void print_report(const BenchReport& r);
 /// JSON: {"benchmarks": [{"title", "notes", "rows", "ratios"}...]}; written atomically.

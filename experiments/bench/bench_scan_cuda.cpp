@@ -2,7 +2,6 @@
 // same GPU, forward and forward+backward, at the RL shape and the spec §6.4 shape, with achieved
 // bandwidth against the spec §6.2 byte counts. Host clock around many calls and a device sync:
 // at RL sizes launch overhead is part of what a training step pays.
-#include <chrono>
 #include <algorithm>
 #include <functional>
 #include <vector>
@@ -38,19 +37,11 @@ double bwd_bytes(const ScanShape& s) {
          2 * 2 * 4.0 * s.Bsz * s.N * s.L + 8.0 * s.Bsz * s.D * s.N * (nc - 1);
 }
 
-// Milliseconds per call of n calls of fn and one device sync.
-double ms_per_call(int n, const std::function<void()>& fn) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < n; ++i) fn();
-  torch::cuda::synchronize();
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / n;
-}
-
 // Median milliseconds per call: `inner` calls between device syncs, `repeats` such samples.
 BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::function<void()>& fn) {
-  ms_per_call(3, fn);  // warm-up
+  cuda_ms_per_call(3, fn);  // warm-up
   std::vector<double> ms;
-  for (int r = 0; r < repeats; ++r) ms.push_back(ms_per_call(inner, fn));
+  for (int r = 0; r < repeats; ++r) ms.push_back(cuda_ms_per_call(inner, fn));
   return summary_row(name, ms, "ms");
 }
 
@@ -66,13 +57,13 @@ struct Paired {
 };
 Paired paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
                     const std::function<void()>& b, int warm = 0) {
-  ms_per_call(3, a), ms_per_call(1, b);  // warm-up
+  cuda_ms_per_call(3, a), cuda_ms_per_call(1, b);  // warm-up
   std::vector<double> ratios, ta, tb;
   for (int r = 0; r < rounds; ++r) {
-    if (warm) ms_per_call(warm, a);
-    ta.push_back(ms_per_call(inner_a, a));
-    if (warm) ms_per_call(warm, b);
-    tb.push_back(ms_per_call(inner_b, b));
+    if (warm) cuda_ms_per_call(warm, a);
+    ta.push_back(cuda_ms_per_call(inner_a, a));
+    if (warm) cuda_ms_per_call(warm, b);
+    tb.push_back(cuda_ms_per_call(inner_b, b));
     ratios.push_back(tb.back() / ta.back());
   }
   const auto median = [](std::vector<double> v) {

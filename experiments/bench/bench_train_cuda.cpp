@@ -3,8 +3,6 @@
 // (run.cuda_graph, core/graphed_update.h), side by side in alternating rounds; and how far the two
 // learners' parameters are apart after the same updates from the same weights.
 #include <algorithm>
-#include <chrono>
-#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,35 +15,9 @@ namespace mdqn::experiments {
 
 namespace {
 
-// A batch of the highway observation shape with random contents: the update's cost does not
-// depend on the values, and no env or replay buffer runs on the GPU.
-replay::Batch random_batch(int64_t B, int64_t T, const std::vector<int64_t>& obs_shape, int64_t A) {
-  const auto o = torch::TensorOptions().device(torch::kCUDA);
-  std::vector<int64_t> sh{B, T};
-  sh.insert(sh.end(), obs_shape.begin(), obs_shape.end());
-  replay::Batch b;
-  b.obs = torch::randn(sh, o);
-  b.next_obs = torch::randn(sh, o);
-  b.actions = torch::randint(0, A, {B}, o.dtype(torch::kInt64));
-  b.rewards = torch::rand({B}, o);
-  b.bootstrap = torch::full({B}, 0.8, o);
-  b.weights = torch::rand({B}, o) * 0.5 + 0.5;
-  return b;
-}
-
-double max_param_diff(models::QNetwork& a, models::QNetwork& b) {
-  double d = 0;
-  const auto pa = a->parameters(), pb = b->parameters();
-  for (size_t i = 0; i < pa.size(); ++i) d = std::max(d, (pa[i] - pb[i]).abs().max().item<double>());
-  return d;
-}
-
 // Updates per second over n updates, the device synchronised at the end.
 double rate(int64_t n, core::Learner& l, const replay::Batch& b) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int64_t i = 0; i < n; ++i) l.update(b);
-  torch::cuda::synchronize();
-  return static_cast<double>(n) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return 1000.0 / cuda_ms_per_call(static_cast<int>(n), [&] { l.update(b); });
 }
 
 }  // namespace
@@ -57,8 +29,9 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
     r.notes.push_back("no CUDA device: nothing measured");
     return {r};
   }
-  r.notes.push_back("update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW, "
-                    "then one host copy of the checks, loss and |td|; random batch of the highway shape");
+  r.notes.push_back(
+      "update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW, "
+      "then one host copy of the checks, loss and |td|; random batch of the highway shape");
   std::vector<std::string> kinds = {"dqn", "lstm", "transformer", "mamba"};
   if (!o.model.empty()) kinds = {o.model};
   const int rounds = o.quick ? 3 : std::max(3, o.repeats / 2);
@@ -69,7 +42,8 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
     core::ExperimentConfig cfg;
     cfg.model.encoder = kind;
     const int64_t T = cfg.agent.sequence_length, B = cfg.agent.batch_size;
-    // Two learners from the same weights: one eager, one replaying the graph.
+    // Two learners from the same weights: one eager, one replaying the graph. The batches have random
+    // contents: the update's cost does not depend on the values, and no env runs on the GPU.
     std::vector<models::QNetwork> nets;
     for (int i = 0; i < 4; ++i) {
       torch::manual_seed(0);
@@ -80,14 +54,14 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
     core::Learner graphed(cfg.agent, nets[2], nets[3], torch::kCUDA, /*cuda_graph=*/true);
     torch::manual_seed(1);
     std::vector<replay::Batch> batches;
-    for (int i = 0; i < 8; ++i) batches.push_back(random_batch(B, T, obs_shape, A));
+    for (int i = 0; i < 8; ++i) batches.push_back(replay::random_batch(B, T, obs_shape, A, torch::kCUDA));
     // Parity first, from the common initial weights: the same 8 updates on both.
     double loss_gap = 0;
     for (const replay::Batch& b : batches) {
       const core::UpdateStats se = eager.update(b), sg = graphed.update(b);
       loss_gap = std::max(loss_gap, std::abs(se.loss - sg.loss));
     }
-    const double pdiff = max_param_diff(eager.online(), graphed.online());
+    const double pdiff = models::max_parameter_difference(*eager.online(), *graphed.online());
     std::ostringstream note;
     note << kind << ": after 8 identical updates, max |param eager - graph| = " << pdiff
          << ", max |loss gap| = " << loss_gap << ", graph captures = " << graphed.graph_captures();

@@ -2,6 +2,7 @@
 // buffer, clipping as clip_grad_norm_, and checkpoint round trips (including a network whose
 // parameters torch::load replaced).
 #include "core/flat_optimizer.h"
+#include "models/q_network.h"
 
 #include <torch/torch.h>
 
@@ -26,13 +27,6 @@ torch::Tensor loss_of(torch::nn::Sequential& net, int step) {
   torch::manual_seed(1000 + step);
   const torch::Tensor x = torch::randn({5, 7});
   return net->forward(x).pow(2).mean() * 10.0;
-}
-
-double max_param_diff(torch::nn::Sequential& a, torch::nn::Sequential& b) {
-  double m = 0;
-  auto pa = a->parameters(), pb = b->parameters();
-  for (size_t i = 0; i < pa.size(); ++i) m = std::max(m, (pa[i] - pb[i]).abs().max().item<double>());
-  return m;
 }
 
 }  // namespace
@@ -61,7 +55,7 @@ TEST_CASE("FlatAdam follows torch::optim::AdamW and Adam step for step", "[core]
         loss_of(flat_net, step).backward();
         flat.step();
       }
-      CHECK(max_param_diff(ref_net, flat_net) < 1e-6);
+      CHECK(mdqn::models::max_parameter_difference(*ref_net, *flat_net) < 1e-6);
       CHECK(flat.steps_taken() == 25);
     }
 }
@@ -134,7 +128,7 @@ TEST_CASE("FlatAdam: save/load continues identically, also after torch::load rep
     loss_of(b, s).backward();
     opt_b.step();
   }
-  CHECK(max_param_diff(a, b) == 0.0);
+  CHECK(mdqn::models::max_parameter_difference(*a, *b) == 0.0);
   CHECK(!torch::equal(a->parameters()[0], make_net(7)->parameters()[0]));  // it did train
 
   // Moments of a different network are refused with a clear message.

@@ -18,18 +18,6 @@ using mdqn::models::QNetwork;
 const std::vector<int64_t> kObs{25};
 constexpr int64_t kActions = 5;
 
-mdqn::replay::Batch random_batch(int64_t B, int64_t T, torch::Device dev) {
-  const auto o = torch::TensorOptions().device(dev);
-  mdqn::replay::Batch b;
-  b.obs = torch::randn({B, T, kObs[0]}, o);
-  b.next_obs = torch::randn({B, T, kObs[0]}, o);
-  b.actions = torch::randint(0, kActions, {B}, o.dtype(torch::kInt64));
-  b.rewards = torch::rand({B}, o);
-  b.bootstrap = torch::full({B}, 0.8, o);
-  b.weights = torch::rand({B}, o) * 0.5 + 0.5;
-  return b;
-}
-
 // An online and a target network from seed 0 on `dev`.
 std::pair<QNetwork, QNetwork> nets(const mdqn::core::ExperimentConfig& cfg, torch::Device dev) {
   torch::manual_seed(0);
@@ -38,13 +26,6 @@ std::pair<QNetwork, QNetwork> nets(const mdqn::core::ExperimentConfig& cfg, torc
   QNetwork target(cfg.model, kObs, kActions, cfg.agent.sequence_length);
   online->to(dev), target->to(dev);
   return {online, target};
-}
-
-double max_param_diff(QNetwork& a, QNetwork& b) {
-  double d = 0;
-  const auto pa = a->parameters(), pb = b->parameters();
-  for (size_t i = 0; i < pa.size(); ++i) d = std::max(d, (pa[i] - pb[i]).abs().max().item<double>());
-  return d;
 }
 
 // Same update on both learners; their statistics must agree.
@@ -87,20 +68,21 @@ TEST_CASE("Learner cuda: the CUDA-graph update gives the eager update's paramete
     Learner eager(cfg.agent, eo, et, torch::kCUDA), graphed(cfg.agent, go, gt, torch::kCUDA, /*cuda_graph=*/true);
     const int64_t T = cfg.agent.sequence_length;
     torch::manual_seed(3);
-    for (int i = 0; i < 5; ++i) update_both(eager, graphed, random_batch(64, T, torch::kCUDA));
+    for (int i = 0; i < 5; ++i)
+      update_both(eager, graphed, mdqn::replay::random_batch(64, T, kObs, kActions, torch::kCUDA));
     CHECK(graphed.graph_captures() == 1);
-    CHECK(max_param_diff(eager.online(), graphed.online()) <= 1e-6);
+    CHECK(mdqn::models::max_parameter_difference(*eager.online(), *graphed.online()) <= 1e-6);
 
     // A batch of another size is captured anew.
-    update_both(eager, graphed, random_batch(32, T, torch::kCUDA));
+    update_both(eager, graphed, mdqn::replay::random_batch(32, T, kObs, kActions, torch::kCUDA));
     CHECK(graphed.graph_captures() == 2);
     // A target network whose parameters got new storage (as a checkpoint load gives) is too: the
     // graph must not keep reading the old addresses.
     eager.sync_target(), graphed.sync_target();
     for (Learner* l : {&eager, &graphed})
       for (auto& p : l->target()->parameters()) p.set_data(p.detach().clone());
-    update_both(eager, graphed, random_batch(32, T, torch::kCUDA));
+    update_both(eager, graphed, mdqn::replay::random_batch(32, T, kObs, kActions, torch::kCUDA));
     CHECK(graphed.graph_captures() == 3);
-    CHECK(max_param_diff(eager.online(), graphed.online()) <= 1e-6);
+    CHECK(mdqn::models::max_parameter_difference(*eager.online(), *graphed.online()) <= 1e-6);
   }
 }

@@ -135,6 +135,14 @@ TEST_CASE("copy_parameters: tau = 1 copies, tau < 1 blends, mismatches throw", "
   QNetwork other(config_for("lstm"), Shape{8}, 4, 6);
   CHECK_THROWS_AS(mdqn::models::copy_parameters(*online, *other), std::invalid_argument);
   CHECK_THROWS_AS(mdqn::models::copy_parameters(*online, *target, 1.5), std::invalid_argument);
+  // max_parameter_difference: 0 after a hard copy, the largest change after one, an error on a mismatch.
+  CHECK(mdqn::models::max_parameter_difference(*online, *target) == 0.0);
+  {
+    torch::NoGradGuard no_grad;
+    target->named_parameters()["head.q.0.weight"][0][0] += 0.5;
+  }
+  CHECK(mdqn::models::max_parameter_difference(*online, *target) == Approx(0.5).epsilon(1e-6));
+  CHECK_THROWS_AS(mdqn::models::max_parameter_difference(*online, *other), std::invalid_argument);
 }
 
 TEST_CASE("QNetwork: bad configs and inputs raise clear errors", "[models][q_network]") {

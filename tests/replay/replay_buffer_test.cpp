@@ -48,6 +48,21 @@ TEST_CASE("ReplayBuffer: batches have the documented shapes and dtypes", "[repla
   CHECK(batch.weights.max().item<float>() == Approx(1.0f));
 }
 
+TEST_CASE("random_batch: the documented shapes, dtypes and ranges", "[replay][buffer]") {
+  torch::manual_seed(4);
+  const mdqn::replay::Batch b = mdqn::replay::random_batch(16, 8, {5, 5}, 3, torch::kCPU);
+  CHECK(b.obs.sizes() == std::vector<int64_t>{16, 8, 5, 5});
+  CHECK(b.next_obs.sizes() == b.obs.sizes());
+  CHECK(b.actions.scalar_type() == torch::kInt64);
+  CHECK(b.actions.min().item<int64_t>() >= 0);
+  CHECK(b.actions.max().item<int64_t>() < 3);
+  CHECK(b.rewards.sizes() == std::vector<int64_t>{16});
+  CHECK(torch::all(b.bootstrap == 0.8f).item<bool>());
+  CHECK(b.weights.min().item<double>() >= 0.5);
+  CHECK(b.weights.max().item<double>() < 1.0);
+  CHECK(b.indices.empty());
+}
+
 TEST_CASE("ReplayBuffer: sequences are padded at episode starts by repeating o_0 or with zeros", "[replay][buffer]") {
   for (const char* padding : {"repeat", "zero"}) {
     DYNAMIC_SECTION(padding) {
