@@ -2,9 +2,10 @@
 # CI check of scripts/ray_sweep.py (issue 13) on a real Ray cluster: a head and two worker nodes on
 # 127.0.0.1 run a tiny sweep (2 models x 2 seeds); its results must equal those of the local runner
 # (`mdqn sweep --from-plan`) for the same plan. Then the sweep runs again while one Ray worker process
-# is killed mid-run, and again while a whole worker node is killed (Ray retries the task, mdqn resumes
-# from its checkpoint, no run lost or run twice), a run failing by itself is reported and not retried,
-# and copy-back mode (no shared filesystem) runs on a local Ray instance. Bad input exits 2.
+# is killed mid-run, and again while a whole worker node (its raylet and the task's worker) is killed
+# (Ray retries the task, mdqn resumes from its checkpoint, no run lost or run twice), a run failing by
+# itself is reported and not retried, and copy-back mode (no shared filesystem) runs on a local Ray
+# instance. Bad input exits 2.
 #
 # Everything runs inside fresh network + PID namespaces: the cluster can reach nothing but loopback,
 # and when this script ends every process it started (raylets, GCS, workers, mdqn) dies with it.
@@ -184,8 +185,13 @@ kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
   # Still mid-run? (A worker that just finished would take the next run, and killing it then would
   # hit that run before its first checkpoint.)
   [[ -n "$run" && -f "$sweep_dir/runs/$run/summary.json" ]] && victim=""
-  if [[ -n "$victim" ]] && kill -9 "$victim" 2>/dev/null; then
-    ok "killed the Ray $what (pid $victim) while it ran $run (checkpoint present)"
+  # A node that dies takes its processes with it: the node kill hits the raylet and the task's worker
+  # at once. (Killing only the raylet left the worker to notice on its own; a run of under a second
+  # could finish first and be reported as done, with no retry to check: CI of stop 24 hit this.)
+  local targets=("$victim")
+  [[ $what == node ]] && targets+=("$worker")
+  if [[ -n "$victim" ]] && kill -9 "${targets[@]}" 2>/dev/null; then
+    ok "killed the Ray $what (pid ${targets[*]}) while it ran $run (checkpoint present)"
   else
     bad "found no running $what to kill"
   fi
