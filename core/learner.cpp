@@ -67,6 +67,65 @@ UpdateTensors Learner::forward_backward(const replay::Batch& b) {
   return t;
 }
 
+namespace {
+const char* const kCheckedNames[] = {"Q-values", "TD targets", "TD loss"};
+
+// The checks that need only the scalars: the first non-finite of the three flags (1 = all finite), then
+// the norm and the priorities.
+void finish_checks(UpdateStats& s, const double flags[3]) {
+  for (int i = 0; i < 3 && s.non_finite.empty(); ++i)
+    if (flags[i] == 0.0) s.non_finite = kCheckedNames[i];
+  if (s.non_finite.empty() && !std::isfinite(s.grad_norm)) s.non_finite = "gradient norm";
+  for (double p : s.abs_td)
+    if (s.non_finite.empty() && !std::isfinite(p)) s.non_finite = "priorities";
+}
+
+bool all_finite(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().contiguous();
+  const float* p = c.data_ptr<float>();
+  for (int64_t i = 0; i < c.numel(); ++i)
+    if (!std::isfinite(p[i])) return false;
+  return true;
+}
+
+UpdateStats summarize_with_one_copy(const UpdateTensors& t) {
+  // One host copy for every number the host needs: the finite checks, the norm, the loss, mean Q
+  // and |td| per sample (each separate copy would be a device sync).
+  const torch::Tensor summary = torch::cat({torch::stack({torch::isfinite(t.q).all(), torch::isfinite(t.target).all(),
+                                                          torch::isfinite(t.loss)})
+                                                .to(torch::kFloat64),
+                                            torch::stack({t.grad_norm, t.loss, t.q.mean()}).to(torch::kFloat64),
+                                            t.td.detach().abs().to(torch::kFloat64)})
+                                     .to(torch::kCPU);
+  const double* v = summary.data_ptr<double>();
+  UpdateStats s;
+  s.grad_norm = v[3], s.loss = v[4], s.mean_q = v[5];
+  s.abs_td.assign(v + 6, v + summary.numel());
+  finish_checks(s, v);
+  return s;
+}
+
+UpdateStats summarize_in_place(const UpdateTensors& t) {
+  // On the CPU the tensors are already host memory: read them where they are, without the dozen
+  // small ops that gathering them into one copy takes. The same numbers, bit for bit (a test).
+  UpdateStats s;
+  s.grad_norm = t.grad_norm.item<double>(), s.loss = t.loss.item<double>();
+  const double flags[3] = {all_finite(t.q) ? 1.0 : 0.0, all_finite(t.target) ? 1.0 : 0.0,
+                           std::isfinite(s.loss) ? 1.0 : 0.0};
+  s.mean_q = t.q.detach().mean().item<double>();
+  const torch::Tensor td = t.td.detach().contiguous();
+  const float* p = td.data_ptr<float>();
+  s.abs_td.resize(static_cast<size_t>(td.numel()));
+  for (int64_t i = 0; i < td.numel(); ++i) s.abs_td[static_cast<size_t>(i)] = std::abs(static_cast<double>(p[i]));
+  finish_checks(s, flags);
+  return s;
+}
+}  // namespace
+
+UpdateStats summarize_update(const UpdateTensors& t, bool one_device_copy) {
+  return one_device_copy ? summarize_with_one_copy(t) : summarize_in_place(t);
+}
+
 UpdateStats Learner::update(const replay::Batch& b) {
   online_->train();
   UpdateTensors t;
@@ -76,24 +135,8 @@ UpdateStats Learner::update(const replay::Batch& b) {
     optimizer_->zero_flat_grad();
     t = forward_backward(b);
   }
-  UpdateStats s;
-  // One host copy for every number the host needs: the finite checks, the norm, the loss, mean Q
-  // and |td| per sample. Checked before the optimizer step so that a fault never reaches the weights.
-  const torch::Tensor summary = torch::cat({torch::stack({torch::isfinite(t.q).all(), torch::isfinite(t.target).all(),
-                                                          torch::isfinite(t.loss)})
-                                                .to(torch::kFloat64),
-                                            torch::stack({t.grad_norm, t.loss, t.q.mean()}).to(torch::kFloat64),
-                                            t.td.detach().abs().to(torch::kFloat64)})
-                                     .to(torch::kCPU);
-  const double* v = summary.data_ptr<double>();
-  const char* names[] = {"Q-values", "TD targets", "TD loss"};
-  for (int i = 0; i < 3 && s.non_finite.empty(); ++i)
-    if (v[i] == 0.0) s.non_finite = names[i];
-  s.grad_norm = v[3], s.loss = v[4], s.mean_q = v[5];
-  if (s.non_finite.empty() && !std::isfinite(s.grad_norm)) s.non_finite = "gradient norm";
-  s.abs_td.assign(v + 6, v + summary.numel());
-  for (double p : s.abs_td)
-    if (s.non_finite.empty() && !std::isfinite(p)) s.non_finite = "priorities";
+  // Checked before the optimizer step, so that a fault never reaches the weights.
+  UpdateStats s = summarize_update(t, /*one_device_copy=*/device_.is_cuda());
   if (s.non_finite.empty()) optimizer_->step();
   return s;
 }

@@ -26,6 +26,11 @@ struct UpdateStats {
   std::string non_finite;
 };
 
+/// The numbers the host needs from one step, checked for finiteness (UpdateStats::non_finite). With
+/// `one_device_copy` (the CUDA path) they come over in one copy, a single sync; else they are read in
+/// place (CPU tensors). Both give the same bits; public for the test that says so.
+UpdateStats summarize_update(const UpdateTensors& t, bool one_device_copy);
+
 class Learner {
  public:
   /// With `cuda_graph` (run.cuda_graph; device must be CUDA) each update's forward and backward

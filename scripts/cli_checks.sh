@@ -61,5 +61,11 @@ contains "bad --option named" "--option: expected KEY=VALUE, got 'lanes_count'"
 check "rollout: unknown env option" 2 "$mdqn" rollout --env highway-fast-v0 --policy random --episodes 1 --option lanes_cont=3
 contains "unknown option named" "lanes_cont"
 
+check "bench: unknown --model" 2 "$mdqn" bench train --model gru --quick
+contains "bad --model named" "--model: gru not in {dqn,lstm,transformer,mamba}"
+# Reported before the GPU check, so a machine without one sees it too.
+check "bench train-cuda: unknown --env" 2 "$mdqn" bench train-cuda --env nope --quick
+contains "bad --env named" "unknown env id 'nope'"
+
 echo "cli checks: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

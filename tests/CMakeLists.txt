@@ -19,3 +19,9 @@ foreach(lib core models replay envs experiments)
     add_subdirectory(${lib})
   endif()
 endforeach()
+
+# c10's logging CHECK must not replace Catch's in any test source (tests/support/catch_torch.h).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME catch_macros COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/support/check_catch_macros.py
+                                   ${PROJECT_BINARY_DIR}/compile_commands.json)
+set_tests_properties(catch_macros PROPERTIES TIMEOUT 600)

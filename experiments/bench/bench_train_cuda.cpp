@@ -1,7 +1,8 @@
 // `mdqn bench train-cuda`: DQN updates per second on the GPU for each encoder (batch 64, T 8, the
-// highway preset network), the eager update against the same update replayed from a CUDA graph
-// (run.cuda_graph, core/graphed_update.h), side by side in alternating rounds; and how far the two
-// learners' parameters are apart after the same updates from the same weights.
+// highway preset network, the observation shape and actions of --env), the eager update against the
+// same update replayed from a CUDA graph (run.cuda_graph, core/graphed_update.h), side by side in
+// alternating rounds; and how far the two learners' parameters are apart after the same updates from
+// the same weights.
 #include <algorithm>
 #include <sstream>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "core/experiment_config.h"
 #include "core/learner.h"
+#include "envs/registry.h"
 #include "experiments/bench/benchmarks.h"
 
 namespace mdqn::experiments {
@@ -23,21 +25,26 @@ double rate(int64_t n, core::Learner& l, const replay::Batch& b) {
 }  // namespace
 
 std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
+  const std::string env_id = o.env.empty() ? "highway-fast-v0" : o.env;
   BenchReport r;
-  r.title = "DQN updates on CUDA: eager vs CUDA-graph update (batch 64, T 8, highway preset network)";
+  r.title = "DQN updates on CUDA: eager vs CUDA-graph update (" + env_id +
+            " shapes, batch 64, T 8, highway preset network)";
+  // Made first, so that a bad --env is reported on a machine without a GPU too. Only its shapes are
+  // used: the batches are random (below), and no env runs here.
+  const std::unique_ptr<envs::Env> env = envs::make(env_id);
+  const std::vector<int64_t> obs_shape = env->observation_shape();
+  const int64_t A = env->num_actions();
   if (!torch::cuda::is_available()) {
     r.notes.push_back("no CUDA device: nothing measured");
     return {r};
   }
   r.notes.push_back(
       "update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW, "
-      "then one host copy of the checks, loss and |td|; random batch of the highway shape");
+      "then one host copy of the checks, loss and |td|; random batch of the env's observation shape");
   std::vector<std::string> kinds = {"dqn", "lstm", "transformer", "mamba"};
   if (!o.model.empty()) kinds = {o.model};
   const int rounds = o.quick ? 3 : std::max(3, o.repeats / 2);
   const int64_t n = o.quick ? 10 : 50;
-  const std::vector<int64_t> obs_shape{25};  // highway-fast-v0: 5 vehicles x 5 features
-  const int64_t A = 5;
   for (const std::string& kind : kinds) {
     core::ExperimentConfig cfg;
     cfg.model.encoder = kind;

@@ -15,7 +15,8 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     c->add_option("--repeats", options.repeats, "measured repeats per row (after warm-up)")->check(CLI::Range(1, 100000));
     c->add_flag("--quick", options.quick, "smaller and fewer repeats (smoke test)");
     c->add_option("--env", options.env, "env id for env/train benchmarks (default: each benchmark's set)");
-    c->add_option("--model", options.model, "encoder kind for the train benchmark: dqn, lstm, transformer, mamba");
+    c->add_option("--model", options.model, "encoder kind for the train and train-cuda benchmarks: dqn, lstm, transformer, mamba")
+        ->check(CLI::IsMember({"dqn", "lstm", "transformer", "mamba"}));
     c->add_flag("--vs-python", options.vs_python, "also run the Python reference in this invocation and print ratios");
     c->add_option("--device", options.device, "device for the scan benchmark")->check(CLI::IsMember({"cpu", "cuda"}));
   };

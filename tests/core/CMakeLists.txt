@@ -8,4 +8,5 @@ mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
   sequence_window_test.cpp
   trainer_test.cpp
   learner_cuda_graph_test.cpp
+  learner_summary_test.cpp
 )

@@ -2,7 +2,7 @@
 // the same parameters and statistics after the same updates from the same weights, a new capture
 // when the batch shape or a target parameter's storage changes, and the errors for a CPU device.
 // The [cuda] cases return with a WARN on a machine without a GPU.
-#include <catch2/catch.hpp>
+#include "tests/support/catch_torch.h"
 
 #include <string>
 #include <vector>

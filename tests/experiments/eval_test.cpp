@@ -1,8 +1,6 @@
 // `mdqn export` + `mdqn eval` on a tiny trained run: the exported policy acts like the native
 // network, the video has one frame per reset and per step, and bad inputs give clear errors.
-#include <torch/torch.h>
-#undef CHECK  // c10's logging CHECK; Catch's replaces it
-#include <catch2/catch.hpp>
+#include "tests/support/catch_torch.h"
 
 #include <filesystem>
 

@@ -1,6 +1,6 @@
 // Tests of ops::causal_conv1d against torch::conv1d (depthwise, left padding K - 1), values and
 // gradients, including strided channels-last inputs.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include "models/ops/causal_conv1d.h"
 #include "tests/models/tensor_checks.h"

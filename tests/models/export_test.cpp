@@ -1,6 +1,6 @@
 // TorchScript policy export: exported vs native Q-values for every encoder kind and both
 // embeddings, the input-shape error, metadata in the archive and the check sidecar.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <torch/script.h>
 

@@ -2,7 +2,7 @@
 // the full forward and for last_only (the encoders' path: z and C projected for the last step and
 // broadcast over L with stride 0, so the CUDA scan reads stride-0 rows), forward and every gradient.
 // Compiled only when MDQN_HAS_CUDA_OPS; each case returns with a WARN when no CUDA device is present.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <string>
 #include <vector>

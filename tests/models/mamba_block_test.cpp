@@ -1,6 +1,6 @@
 // Tests of MambaBlock: shapes, causality, mamba-ssm's initialisation, gradient flow, and the
 // step-wise path reproducing the full-sequence forward.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <cmath>
 

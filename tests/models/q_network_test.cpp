@@ -1,6 +1,6 @@
 // Tests of QNetwork and the encoders: shapes for every kind, T = 1, determinism under a seed,
 // save/load round trip, target-network copies and input errors.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <string>
 #include <vector>

@@ -1,6 +1,6 @@
 // Tests of ops::selective_scan's autograd node (SelectiveScanBackward): what autograd users rely on
 // beyond the gradients' values, which selective_scan_test.cpp checks against the reference.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <string>
 #include <vector>

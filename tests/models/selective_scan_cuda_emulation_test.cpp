@@ -4,7 +4,7 @@
 // staging, channel and length boundaries and 16-byte paths without one. The [cuda] cases
 // (selective_scan_cuda_test.cpp) remain the word on the hardware: memory ordering, the approximate
 // exp2, speed.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 // clang-format off: the emulation goes before any kernel header
 #include "tests/models/cuda_host_emulation.h"
 // clang-format on

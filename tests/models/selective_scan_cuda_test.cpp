@@ -3,7 +3,7 @@
 // the official chunk-boundary lengths, every state-size mapping, grouped B/C, RL shapes, strided
 // inputs and edge values; bit-identical repeated backward; CPU/CUDA mixes rejected by name.
 // Compiled only when MDQN_HAS_CUDA_OPS; each case returns with a WARN when no CUDA device is present.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <algorithm>
 #include <cstdlib>

@@ -2,7 +2,7 @@
 // the full scan's last column and the same gradients as the full scan with an upstream gradient
 // that is zero before the last step, over both CPU kernels (row kernels and generic loops), both
 // ISAs, float32 and float64; plus its bad-input errors.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <cstdlib>
 #include <string>

@@ -1,6 +1,6 @@
 // Tests of ops::selective_scan: forward and every gradient against the composed-op reference over
 // the spec §7 grid, a float64 finite-difference check, edge cases, determinism and bad inputs.
-#include "tests/models/catch_torch.h"
+#include "tests/support/catch_torch.h"
 
 #include <cstdlib>
 #include <string>

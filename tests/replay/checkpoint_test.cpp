@@ -2,7 +2,7 @@
 #include <fstream>
 #include <vector>
 
-#include <catch2/catch.hpp>
+#include "tests/support/catch_torch.h"
 
 #include "replay/replay_buffer.h"
 #include "tests/support/temp_dir.h"

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include <catch2/catch.hpp>
+#include "tests/support/catch_torch.h"
 
 #include "replay/replay_buffer.h"
 

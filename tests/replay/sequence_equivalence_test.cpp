@@ -3,7 +3,7 @@
 #include <cstring>
 #include <vector>
 
-#include <catch2/catch.hpp>
+#include "tests/support/catch_torch.h"
 
 #include "replay/replay_buffer.h"
 #include "tests/replay/naive_replay.h"
