@@ -18,8 +18,11 @@ if [[ -n "$nvcc_bin" ]]; then
     "$nvcc_bin" -std=c++17 -arch=sm_90 -I"$root" -c "$cu" -o /dev/null
   done
   echo "nvcc: the CUDA kernels compile"
+elif [[ -n "${CI:-}" ]]; then
+  # CI is where this check exists for: without nvcc it would pass without having compiled anything.
+  echo "nvcc not found (PATH or /usr/local/cuda/bin): CI must compile the CUDA kernels" >&2; exit 1
 else
-  echo "nvcc not found: skipping the CUDA kernels' compile check"
+  echo "nvcc not found: skipping the CUDA kernels' compile check (CI=1 makes this an error)"
 fi
 
 # The pip LibTorch exports its own copy of std::filesystem; its remove_all and directory iterators
