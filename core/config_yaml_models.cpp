@@ -4,7 +4,7 @@
 namespace mdqn::core {
 
 void decode(ConfigReader& r, models::QNetworkConfig& c) {
-  r.read_choice("encoder", c.encoder, {"dqn", "lstm", "transformer", "mamba"});
+  r.read_choice("encoder", c.encoder, models::kEncoderKinds);
   r.read("d_model", c.d_model, int_range(1, 65536));
   r.read("head_hidden", c.head_hidden);
   r.read("dueling", c.dueling);

@@ -45,6 +45,9 @@ struct TransformerConfig {
   bool pre_ln = false;      ///< false = post-LN (DTQN default)
 };
 
+/// The temporal encoder kinds, in the order the benchmarks and tables list them (QNetworkConfig::encoder).
+inline const std::vector<std::string> kEncoderKinds = {"dqn", "lstm", "transformer", "mamba"};
+
 /// Whole Q-network: embedding -> encoder -> head.
 struct QNetworkConfig {
   /// Temporal encoder: "dqn" (last observation only), "lstm", "transformer", "mamba".

@@ -115,17 +115,17 @@ BenchRow actor_overhead_row(Setup& s, int repeats) {
 
 std::vector<BenchReport> bench_train(const BenchOptions& o) {
   const std::string env_id = o.env.empty() ? "highway-fast-v0" : o.env;
-  std::vector<std::string> models = {"dqn", "lstm", "transformer", "mamba"};
-  if (!o.model.empty()) models = {o.model};
+  std::vector<std::string> kinds = models::kEncoderKinds;
+  if (!o.model.empty()) kinds = {o.model};
   BenchReport r;
   r.title = "DQN training throughput on " + env_id + " (batch 64, T 8, highway preset network, 1 thread)";
   r.notes.push_back("allocator: " + core::tune_allocator() + " (the Python reference gets the same via MALLOC_*_)");
   r.notes.push_back("update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW");
   torch::set_num_threads(1);
   const int repeats = o.quick ? 3 : std::max(3, o.repeats / 4);
-  for (const auto& m : models) {
+  for (const auto& m : kinds) {
     auto s = make_setup(env_id, m);
-    if (&m == &models.front()) r.rows.push_back(actor_overhead_row(*s, repeats));
+    if (&m == &kinds.front()) r.rows.push_back(actor_overhead_row(*s, repeats));
     const int64_t n = o.quick ? 10 : (m == "mamba" || m == "transformer" ? 40 : 100);
     replay::Batch fixed = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
     BenchRow upd = rate_row(m + ": updates/s (fixed batch)", repeats, n, [&] { s->learner->update(fixed); });

@@ -41,7 +41,7 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
   r.notes.push_back(
       "update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW, "
       "then one host copy of the checks, loss and |td|; random batch of the env's observation shape");
-  std::vector<std::string> kinds = {"dqn", "lstm", "transformer", "mamba"};
+  std::vector<std::string> kinds = models::kEncoderKinds;
   if (!o.model.empty()) kinds = {o.model};
   const int rounds = o.quick ? 3 : std::max(3, o.repeats / 2);
   const int64_t n = o.quick ? 10 : 50;
