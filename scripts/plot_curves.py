@@ -279,7 +279,7 @@ def plot_summary(runs, out_dir, metric):
             labels.append(text)
         ax.set_xticks(range(len(cells)))
         ax.set_xticklabels(labels, fontsize=7, rotation=30, ha="right")
-        ax.set_title("%s: %s (mean ± sample std over seeds; dots = seeds)" % (env, metric), fontsize=10)
+        ax.set_title("%s: %s\n(mean ± sample std over seeds; dots = seeds)" % (env, metric), fontsize=10)
         ax.grid(axis="y", alpha=0.3)
         ax.axhline(0, color="black", lw=0.6)
     fig.tight_layout()
