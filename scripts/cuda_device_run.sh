@@ -7,7 +7,8 @@
 # Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe] [pong]
 #   (default: the first four; probe prints what an ALE/Pong build there would need; pong trains
 #   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below)
-# Time boxes for short leases: MDQN_TESTS_SECONDS, MDQN_BENCH_SECONDS (240 each), MDQN_CALL_SECONDS
+# Time boxes for short leases: MDQN_TESTS_SECONDS, MDQN_BENCH_SECONDS (240 each), MDQN_SANITIZE_SECONDS
+# (each sanitizer run; 120 and 150), MDQN_CALL_SECONDS
 # (570: what the Pong stage fills up to), MDQN_PONG_SECONDS (the Pong stage's own box).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -96,13 +97,18 @@ if has tests; then
   fi
 fi
 if has sanitize; then
-  box 120 compute-sanitizer --tool memcheck --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
-    "selective_scan cuda: every state-size mapping*" >"$out/memcheck.log" 2>&1
-  echo "memcheck (sequential kernel) rc=$?"
-  tail -3 "$out/memcheck.log"
+  # The sequential (RL-shape) forward and the backward: memcheck for bounds, racecheck for the
+  # shared (dt, dt * u) broadcast and the backward's reduction tiles.
+  for tool in memcheck racecheck; do
+    box "${MDQN_SANITIZE_SECONDS:-120}" compute-sanitizer --tool $tool --error-exitcode 3 \
+      "$build/tests/models/mdqn_models_tests" \
+      "selective_scan cuda: every state-size mapping*,selective_scan cuda: RL shapes*" >"$out/${tool}_sequential.log" 2>&1
+    echo "$tool (sequential kernel and backward) rc=$?"
+    tail -3 "$out/${tool}_sequential.log"
+  done
   # The chunked forward's shared-memory tiles: memcheck for bounds, racecheck for missing barriers.
   for tool in memcheck racecheck; do
-    box 150 compute-sanitizer --tool $tool --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
+    box "${MDQN_SANITIZE_SECONDS:-150}" compute-sanitizer --tool $tool --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
       "selective_scan cuda: the chunked long-sequence forward*" -c "strided inputs and edge values" \
       >"$out/${tool}_chunked.log" 2>&1
     echo "$tool (chunked kernel) rc=$?"
