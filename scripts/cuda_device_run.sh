@@ -8,7 +8,8 @@
 #   (default: the first four; probe prints what an ALE/Pong build there would need; pong trains
 #   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below)
 # Time boxes for short leases: MDQN_TESTS_SECONDS, MDQN_BENCH_SECONDS (240 each), MDQN_SANITIZE_SECONDS
-# (each sanitizer run; 120 and 150), MDQN_CALL_SECONDS
+# (each sanitizer run; 120 and 150), MDQN_SANITIZE_CHUNKED=0 and MDQN_BENCH_TRAIN=0 leave out the chunked
+# kernel's sanitizer runs and bench train-cuda, MDQN_CALL_SECONDS
 # (570: what the Pong stage fills up to), MDQN_PONG_SECONDS (the Pong stage's own box).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -108,6 +109,7 @@ if has sanitize; then
   done
   # The chunked forward's shared-memory tiles: memcheck for bounds, racecheck for missing barriers.
   for tool in memcheck racecheck; do
+    [[ "${MDQN_SANITIZE_CHUNKED:-1}" == 1 ]] || break
     box "${MDQN_SANITIZE_SECONDS:-150}" compute-sanitizer --tool $tool --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
       "selective_scan cuda: the chunked long-sequence forward*" -c "strided inputs and edge values" \
       >"$out/${tool}_chunked.log" 2>&1
@@ -124,9 +126,11 @@ if has bench && [[ -x "$build/mdqn" ]]; then
   echo "bench rc=$?"
   cat "$out/bench.log"
   # Eager vs CUDA-graph updates; cuDNN's per-call warning about the flat LSTM weights is dropped.
-  box 150 "$build/mdqn" bench train-cuda --repeats 10 2>&1 | grep -v "RNN module weights are not part" >"$out/bench_train_cuda.log"
-  echo "bench train-cuda rc=${PIPESTATUS[0]}"
-  cat "$out/bench_train_cuda.log"
+  if [[ "${MDQN_BENCH_TRAIN:-1}" == 1 ]]; then
+    box 150 "$build/mdqn" bench train-cuda --repeats 10 2>&1 | grep -v "RNN module weights are not part" >"$out/bench_train_cuda.log"
+    echo "bench train-cuda rc=${PIPESTATUS[0]}"
+    cat "$out/bench_train_cuda.log"
+  fi
 fi
 if has train && [[ -x "$build/mdqn" && -n "${MDQN_TRAIN_CONFIG:-}" ]]; then
   for dev in cuda cpu; do
