@@ -2,6 +2,7 @@
 add_library(mdqn_core
   allocator.cpp
   config_error.cpp
+  config_layers.cpp
   config_reader.cpp
   config_text.cpp
   yaml_document.cpp

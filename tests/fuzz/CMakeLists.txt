@@ -10,6 +10,7 @@ set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefin
 
 add_executable(mdqn_config_fuzz config_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/core/config_error.cpp
+  ${PROJECT_SOURCE_DIR}/core/config_layers.cpp
   ${PROJECT_SOURCE_DIR}/core/config_reader.cpp
   ${PROJECT_SOURCE_DIR}/core/config_text.cpp
   ${PROJECT_SOURCE_DIR}/core/yaml_document.cpp
