@@ -98,24 +98,28 @@ if has tests; then
   fi
 fi
 if has sanitize; then
+  # One compute-sanitizer run of the models tests: tool, log name, what it covers, default time box,
+  # then the Catch test spec and options.
+  sanitize() {
+    local tool=$1 log=$2 what=$3 secs=$4; shift 4
+    box "${MDQN_SANITIZE_SECONDS:-$secs}" compute-sanitizer --tool "$tool" --error-exitcode 3 \
+      "$build/tests/models/mdqn_models_tests" "$@" >"$out/${tool}_$log.log" 2>&1
+    echo "$tool ($what) rc=$?"
+    tail -3 "$out/${tool}_$log.log"
+  }
   # The sequential (RL-shape) forward and the backward: memcheck for bounds, racecheck for the
   # shared (dt, dt * u) broadcast and the backward's reduction tiles.
   for tool in memcheck racecheck; do
-    box "${MDQN_SANITIZE_SECONDS:-120}" compute-sanitizer --tool $tool --error-exitcode 3 \
-      "$build/tests/models/mdqn_models_tests" \
-      "selective_scan cuda: every state-size mapping*,selective_scan cuda: RL shapes*" >"$out/${tool}_sequential.log" 2>&1
-    echo "$tool (sequential kernel and backward) rc=$?"
-    tail -3 "$out/${tool}_sequential.log"
+    sanitize $tool sequential "sequential kernel and backward" 120 \
+      "selective_scan cuda: every state-size mapping*,selective_scan cuda: RL shapes*"
   done
   # The chunked forward's shared-memory tiles: memcheck for bounds, racecheck for missing barriers.
-  for tool in memcheck racecheck; do
-    [[ "${MDQN_SANITIZE_CHUNKED:-1}" == 1 ]] || break
-    box "${MDQN_SANITIZE_SECONDS:-150}" compute-sanitizer --tool $tool --error-exitcode 3 "$build/tests/models/mdqn_models_tests" \
-      "selective_scan cuda: the chunked long-sequence forward*" -c "strided inputs and edge values" \
-      >"$out/${tool}_chunked.log" 2>&1
-    echo "$tool (chunked kernel) rc=$?"
-    tail -3 "$out/${tool}_chunked.log"
-  done
+  if [[ "${MDQN_SANITIZE_CHUNKED:-1}" == 1 ]]; then
+    for tool in memcheck racecheck; do
+      sanitize $tool chunked "chunked kernel" 150 \
+        "selective_scan cuda: the chunked long-sequence forward*" -c "strided inputs and edge values"
+    done
+  fi
 fi
 if ((!prebuilt)) && { has bench || has train || has pong; }; then
   box 400 ninja -C "$build" -j 16 -k 0 mdqn >"$out/build_mdqn.log" 2>&1 ||
