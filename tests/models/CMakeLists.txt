@@ -13,7 +13,7 @@ mdqn_add_test_binary(mdqn_models_tests mdqn::models SOURCES
 # without a GPU. Not in a CUDA build: its kernel templates would share symbols with the real ones,
 # and there the [cuda] cases run the real kernels.
 if(MDQN_HAS_CUDA_OPS)
-  target_sources(mdqn_models_tests PRIVATE selective_scan_cuda_test.cpp mamba_block_cuda_test.cpp)
+  target_sources(mdqn_models_tests PRIVATE selective_scan_cuda_test.cpp selective_scan_cuda_long_test.cpp mamba_block_cuda_test.cpp)
 else()
   target_sources(mdqn_models_tests PRIVATE selective_scan_cuda_emulation_test.cpp)
   # The kernels' `#pragma unroll` means nothing to the host compiler.
