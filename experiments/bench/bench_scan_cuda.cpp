@@ -212,18 +212,15 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
       setenv("MDQN_SCAN_FWD", "seq", 1);
       r.rows.push_back(time_cuda("sequential-kernel fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan)));
       unsetenv("MDQN_SCAN_FWD");
-      // The chunked kernel's mappings (selective_scan_chunked_cfg.cuh), same inputs.
+      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..15), same inputs.
       chunked_variants(r, s, nog, reps, inner);
-      setenv("MDQN_SCAN_FWD", "rows", 1);  // one or two threads per row (selective_scan_rows.cuh)
-      for (const char* split : {"1", "2"})
-        for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states
-          setenv("MDQN_SCAN_RW_SPLIT", split, 1);
-          setenv("MDQN_SCAN_RW_POLY", poly, 1);
-          r.rows.push_back(time_cuda(std::string("rows-kernel split ") + split + " poly " + poly + " fwd " + s.label(),
-                                     reps, inner, fwd(mdqn::ops::selective_scan)));
-        }
+      setenv("MDQN_SCAN_FWD", "rows", 1);  // one thread per row (selective_scan_rows.cuh)
+      for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states
+        setenv("MDQN_SCAN_RW_POLY", poly, 1);
+        r.rows.push_back(
+            time_cuda(std::string("rows-kernel poly ") + poly + " fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan)));
+      }
       unsetenv("MDQN_SCAN_RW_POLY");
-      unsetenv("MDQN_SCAN_RW_SPLIT");
       unsetenv("MDQN_SCAN_FWD");
     }
     r.rows.push_back(fused_fb);
@@ -290,22 +287,7 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
   for (int64_t L : {8, 16, 32, 64, 256, 1024}) forced("threshold sweep", {16, 1024, L, 16}, {"seq", "chunked"});
   // Where the rows kernel overtakes the chunked one as rows (batch * dim) grow, L = 1024, N = 16
   // (selective_scan_cuda.h, kRowsFwdMinRowsPerSm).
-  for (int64_t D : {128, 256, 512, 1024, 2048}) {
-    forced("width sweep", {16, D, 1024, 16}, {"chunked", "rows"});
-    setenv("MDQN_SCAN_RW_SPLIT", "2", 1);  // two threads per row: twice the warps at each width
-    forced("width sweep, rows split 2", {16, D, 1024, 16}, {"rows"});
-    unsetenv("MDQN_SCAN_RW_SPLIT");
-  }
-  // The rows kernel's shapes: the chunked mappings' other shapes, two threads per row, with and
-  // without the FMA-pipe exp2.
-  setenv("MDQN_SCAN_RW_SPLIT", "2", 1);
-  for (const ScanShape& s : {ScanShape{8, 2048, 2048, 16}, ScanShape{32, 1024, 1024, 16}, ScanShape{4, 4096, 4096, 16}})
-    for (const char* poly : {"0", "1"}) {
-      setenv("MDQN_SCAN_RW_POLY", poly, 1);
-      forced(std::string("rows split 2 poly ") + poly, s, {"rows"});
-    }
-  unsetenv("MDQN_SCAN_RW_POLY");
-  unsetenv("MDQN_SCAN_RW_SPLIT");
+  for (int64_t D : {128, 256, 512, 1024, 2048}) forced("width sweep", {16, D, 1024, 16}, {"chunked", "rows"});
   return {r};
 }
 

@@ -36,19 +36,14 @@ SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool s
   return p;
 }
 
-// The rows kernel with one or two threads per row (selective_scan_rows.cuh, kSplit), with and
-// without its FMA-pipe exp2; the chunked kernel's mappings follow kChunked0 in order (CkCfg0 .. 19).
-enum class Fwd { kSequential, kRows, kRowsPoly, kRowsSplit, kRowsSplitPoly, kChunked0 };
-bool is_rows(Fwd k) { return k == Fwd::kRows || k == Fwd::kRowsPoly || k == Fwd::kRowsSplit || k == Fwd::kRowsSplitPoly; }
+// The chunked kernel's mappings follow kChunked0 in order (CkCfg0 .. CkCfg15).
+enum class Fwd { kSequential, kRows, kRowsPoly, kChunked0 };
 constexpr int kChunkedVariants = mdqn::ops::cuda::kChunkedFwdVariants;
 Fwd chunked(int v) { return static_cast<Fwd>(static_cast<int>(Fwd::kChunked0) + v); }
 int chunked_variant_of(Fwd k) { return static_cast<int>(k) - static_cast<int>(Fwd::kChunked0); }
 std::string name_of(Fwd k) {
   if (k == Fwd::kSequential) return "sequential";
-  if (is_rows(k)) {
-    const bool split = k == Fwd::kRowsSplit || k == Fwd::kRowsSplitPoly;
-    return std::string(split ? "rows split 2" : "rows") + (k == Fwd::kRowsPoly || k == Fwd::kRowsSplitPoly ? " poly" : "");
-  }
+  if (k == Fwd::kRows || k == Fwd::kRowsPoly) return k == Fwd::kRows ? "rows" : "rows poly";
   return "chunked " + std::to_string(chunked_variant_of(k));
 }
 
@@ -60,11 +55,10 @@ torch::Tensor run_emulated(Fwd k, const Inputs& in, bool softplus) {
   const torch::Tensor out = torch::full(in.u.sizes(), std::numeric_limits<float>::quiet_NaN());
   kd::FwdChoice c;
   c.kernel = k == Fwd::kSequential ? FwdKernel::kSequential
-             : is_rows(k)           ? FwdKernel::kRows
-                                    : FwdKernel::kChunked;
+             : k == Fwd::kRows || k == Fwd::kRowsPoly ? FwdKernel::kRows
+                                                      : FwdKernel::kChunked;
   c.chunked_variant = c.kernel == FwdKernel::kChunked ? chunked_variant_of(k) : 0;
-  c.rows_poly = k == Fwd::kRowsPoly || k == Fwd::kRowsSplitPoly;
-  c.rows_split = k == Fwd::kRowsSplit || k == Fwd::kRowsSplitPoly ? 2 : 1;
+  c.rows_poly = k == Fwd::kRowsPoly;
   kd::run_fwd_f32(params_of(in, out, softplus), c, emu::HostLaunch{});
   return out;
 }
@@ -130,7 +124,7 @@ Inputs strided(const Case& c) {
 }  // namespace
 
 TEST_CASE("selective_scan cuda emulated: the rows forward matches the CPU op", "[models][selective_scan][emulated]") {
-  for (Fwd k : {Fwd::kRows, Fwd::kRowsPoly, Fwd::kRowsSplit, Fwd::kRowsSplitPoly}) {
+  for (Fwd k : {Fwd::kRows, Fwd::kRowsPoly}) {
     // Lengths around the 8-step register groups and the 64-step B/C tiles; N over the 4/8/16
     // instances and below each (rows n >= N are zero-filled); 140 channels in 2 groups: two 64-channel
     // blocks per group, the second one part past the group's end.

@@ -1,7 +1,7 @@
 // [cuda] tests of the long-sequence forwards of ops::selective_scan, each forced: every mapping of the
-// chunked kernel and the rows kernel (one and two threads per row, with and without its FMA-pipe
-// exp2) against the CPU op at their boundaries and against the sequential kernel at a large shape;
-// the kernel chosen by shape and the errors for bad overrides; the last-step form on CUDA.
+// chunked kernel and the rows kernel (with and without its FMA-pipe exp2) against the CPU op at their
+// boundaries and against the sequential kernel at a large shape; the kernel chosen by shape and the
+// errors for bad overrides; the last-step form on CUDA.
 // Compiled only when MDQN_HAS_CUDA_OPS; each case returns with a WARN when no CUDA device is present.
 #include "tests/models/selective_scan_cuda_cases.h"
 
@@ -15,8 +15,8 @@ struct ForceFwdKernel {
 };
 
 // Runs fn once per long-sequence forward: each mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT
-// 0 .. kChunkedFwdVariants - 1) and the rows kernel (selective_scan_rows.cuh) with one and two threads
-// per row, with and without its FMA-pipe exp2, each forced through MDQN_SCAN_FWD.
+// 0 .. kChunkedFwdVariants - 1) and the rows kernel (selective_scan_rows.cuh) with and without its
+// FMA-pipe exp2, each forced through MDQN_SCAN_FWD.
 template <typename F>
 void for_each_long_fwd(F&& fn) {
   for (int v = 0; v < mdqn::ops::cuda::kChunkedFwdVariants; ++v) {
@@ -27,15 +27,12 @@ void for_each_long_fwd(F&& fn) {
   }
   unsetenv("MDQN_SCAN_CK_VARIANT");
   const ForceFwdKernel force("rows");
-  for (const char* split : {"1", "2"})
-    for (const char* poly : {"0", "1"}) {  // all decays on the SFU; some on the FMA-pipe exp2
-      INFO("rows kernel, MDQN_SCAN_RW_SPLIT=" << split << " MDQN_SCAN_RW_POLY=" << poly);
-      setenv("MDQN_SCAN_RW_SPLIT", split, 1);
-      setenv("MDQN_SCAN_RW_POLY", poly, 1);
-      fn();
-    }
+  for (const char* poly : {"0", "1"}) {  // all decays on the SFU; some on the FMA-pipe exp2
+    INFO("rows kernel, MDQN_SCAN_RW_POLY=" << poly);
+    setenv("MDQN_SCAN_RW_POLY", poly, 1);
+    fn();
+  }
   unsetenv("MDQN_SCAN_RW_POLY");
-  unsetenv("MDQN_SCAN_RW_SPLIT");
 }
 }  // namespace
 
@@ -116,10 +113,10 @@ TEST_CASE("selective_scan cuda: the forward kernel chosen by shape", "[models][s
   // One past the last mapping, a negative number, trailing characters, and a non-boolean.
   const std::string past_last = "MDQN_SCAN_CK_VARIANT=" + std::to_string(mdqn::ops::cuda::kChunkedFwdVariants);
   for (const std::string& kv : {past_last, std::string("MDQN_SCAN_CK_VARIANT=-1"), std::string("MDQN_SCAN_CK_VARIANT=8x"),
-                                std::string("MDQN_SCAN_RW_POLY=yes"), std::string("MDQN_SCAN_RW_SPLIT=3")}) {
+                                std::string("MDQN_SCAN_RW_POLY=yes")}) {
     const std::string name = kv.substr(0, kv.find('='));
     setenv(name.c_str(), kv.substr(kv.find('=') + 1).c_str(), 1);
-    const ForceFwdKernel force(name.rfind("MDQN_SCAN_RW_", 0) == 0 ? "rows" : "chunked");
+    const ForceFwdKernel force(name == "MDQN_SCAN_RW_POLY" ? "rows" : "chunked");
     CHECK_THROWS_WITH(run(in, torch::ones({s.Bsz, s.Dm, s.L}, torch::kCUDA), s.softplus),
                       Catch::Matchers::Contains(name));
     unsetenv(name.c_str());

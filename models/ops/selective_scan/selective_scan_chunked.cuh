@@ -90,14 +90,13 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
           if (z) prefetch_l2(z + d[k] * p.z_d_stride + (ts + 2 * kCkChunk) * p.z_l_stride);
         }
       }
-      float dt[kCkChan][kItems], dtu[kCkChan][kItems], y[kCkChan][kItems], sdt[kCkChan][2];
+      float dt[kCkChan][kItems], dtu[kCkChan][kItems], y[kCkChan][kItems], sdt[kCkChan];
       float zz[kCkChan][kItems];
       // Steps of this lane before L (32-bit compares below instead of 64-bit ones per step).
       const int valid = ts >= L ? 0 : L - ts < kItems ? static_cast<int>(L - ts) : kItems;
       if constexpr (!Cfg::kPrefetch) load_ud(ts);
 #pragma unroll
       for (int k = 0; k < kCkChan; ++k) {
-        sdt[k][1] = 0.f;  // unused unless Cfg::kSplit
         if (Cfg::kZEarly && z) load_seq<kItems>(z + d[k] * p.z_d_stride, p.z_l_stride, ts, L, vec & kVecZ, zz[k]);
         float x[kItems];
 #pragma unroll
@@ -111,9 +110,7 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
           dt[k][i] = i < valid ? x[i] : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
           dtu[k][i] = dt[k][i] * uu[k][i];
           y[k][i] = Dd[k] * uu[k][i];
-          // The summed dt of the lane's steps, or of each half of them (Cfg::kSplit).
-          const int h = Cfg::kSplit && i >= kItems / 2, first = h ? kItems / 2 : 0;
-          sdt[k][h] = i != first ? sdt[k][h] + dt[k][i] : dt[k][i];
+          sdt[k] = i ? sdt[k] + dt[k][i] : dt[k][i];
         }
       }
       const int off = ck_pad(c * kCkChunk + tl * kItems);

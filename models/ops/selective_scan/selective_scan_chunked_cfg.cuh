@@ -17,18 +17,11 @@ namespace mdqn::ops::cuda::detail {
 // NS: states per iteration of the state loop (1 or 2; ck_state_maps). PF: the next chunk's u and delta
 // are loaded right after this chunk's state loop (in the registers its maps used), so their latency
 // hides behind the gate and the stores instead of stalling every warp at the next chunk's start.
-// Two-pass only: POLY: the decays of a lane's first POLY steps come from ex2_poly on the FMA pipe, not
-// the SFU (whose 16 exp2 per SM per clock pace the state loop as much as issue does). SPLIT: a lane's
-// steps are two halves, each with its own Horner chain and walk (two dependency chains of ITEMS / 2
-// FMAs instead of one of ITEMS), joined by the decay over each half (one more exp2 per state).
 template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true, bool TWOPASS = false, int NS = 1,
-          bool PF = false, int POLY = 0, bool SPLIT = false>
+          bool PF = false>
 struct CkCfg {
   static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS, kStates = NS;
-  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS, kPrefetch = PF, kSplit = SPLIT;
-  static constexpr int kPoly = POLY;
-  static_assert(TWOPASS || (POLY == 0 && !SPLIT), "POLY and SPLIT are forms of the two-pass state loop");
-  static_assert(POLY >= 0 && POLY <= ITEMS, "POLY counts a lane's steps");
+  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS, kPrefetch = PF;
   // 3-4 blocks per SM need most of the SM's memory as shared: the launcher asks for that carveout.
   static constexpr bool kMaxShared = MINB > 2;
   static constexpr int kThreads = 32 * WARPS;
@@ -55,9 +48,7 @@ struct CkCfg {
 // 9, 10: 8 and 7 with the two-pass state loop (TWOPASS);
 // 11-13: two-pass, 8 steps per lane, two states per iteration (NS = 2): 4 lanes at 2 and at 3 blocks
 //    per SM, and 2 lanes (one shuffle round) at 4 blocks of 4 warps;
-// 14, 15: 9 and 8 with the next chunk's u and delta loaded one chunk ahead (PF);
-// 16, 17: 14 with 2 and 4 of each lane's 16 decays per state from ex2_poly (POLY);
-// 18: 14 with each lane's steps in two halves (SPLIT); 19: 18 with POLY 2.
+// 14, 15: 9 and 8 with the next chunk's u and delta loaded one chunk ahead (PF).
 // 14 is the default (kChunkedFwdVariant): on an H100 (2026-12-22, docs/performance.md) the fastest
 // at 4 of 6 shapes and within 1% of the fastest at the other two; 1.297 ms at (16, 2048, 4096, 16)
 // against 1.378 for 9 and 1.392 for 8.
@@ -77,9 +68,5 @@ using CkCfg12 = CkCfg<2, 4, 1, 4, 8, false, true, 2>;
 using CkCfg13 = CkCfg<4, 8, 1, 3, 8, false, true, 2>;
 using CkCfg14 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true>;
 using CkCfg15 = CkCfg<4, 8, 1, 2, 16, false, false, 1, true>;
-using CkCfg16 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true, 2>;
-using CkCfg17 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true, 4>;
-using CkCfg18 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true, 0, true>;
-using CkCfg19 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true, 2, true>;
 
 }  // namespace mdqn::ops::cuda::detail

@@ -6,43 +6,31 @@
 // accumulated in registers. Two states at once (NS = 2) give the scheduler two independent
 // dependency chains per warp: at 2 blocks per SM (16 warps) the single chain left issue slots idle.
 #include "models/ops/selective_scan/selective_scan_chunked_util.cuh"
-#include "models/ops/selective_scan/selective_scan_ex2_poly.h"
 
 namespace mdqn::ops::cuda::detail {
 
 // A2: A * log2e of states n .. n + NS - 1; H: their state at the end of the previous chunk, which
 // the channel's last lane overwrites with the state at the end of this one.
-// sd: the sum of dt over the lane's steps ([0]), or over each half of them with Cfg::kSplit ([0], [1]).
 template <class Cfg, int NS>
 __device__ __forceinline__ void ck_state_maps(const float (&dt)[Cfg::kItems], const float (&dtu)[Cfg::kItems],
-                                              const float (&sd)[2], const float (&Bv)[NS][Cfg::kItems],
+                                              float sdt, const float (&Bv)[NS][Cfg::kItems],
                                               const float (&Cv)[NS][Cfg::kItems], const float* A2, float* H, int tl,
                                               float (&y)[Cfg::kItems]) {
   constexpr int K = Cfg::kItems, TL = Cfg::kTL;
-  constexpr int K1 = Cfg::kSplit ? K / 2 : K;  // steps of the first (or only) half
   // This lane's total map h_out = pt h_in + qt; P, Q: each step's own map (two-pass) or every prefix
-  // map, h_i = P_i h_in + Q_i (one pass). plo, qlo: the first half's map (kSplit).
-  float P[NS][K], Q[NS][K], pt[NS], qt[NS], carry[NS], hin[NS], plo[NS] = {}, qlo[NS] = {};
+  // map, h_i = P_i h_in + Q_i (one pass).
+  float P[NS][K], Q[NS][K], pt[NS], qt[NS], carry[NS], hin[NS];
 #pragma unroll
   for (int s = 0; s < NS; ++s) {
     const float a2 = A2[s];
     if constexpr (Cfg::kTwoPass) {
       // The decays' product as one exp2 of the summed dt; the offset by Horner's rule.
-      float qhi = 0.f;
 #pragma unroll
       for (int i = 0; i < K; ++i) {
-        P[s][i] = i < Cfg::kPoly ? ops::detail::ex2_poly(dt[i] * a2) : ex2_approx(dt[i] * a2);
-        Q[s][i] = dtu[i] * Bv[s][i];
-        if (i < K1) qlo[s] = i ? fmaf(P[s][i], qlo[s], Q[s][i]) : Q[s][i];
-        else qhi = i > K1 ? fmaf(P[s][i], qhi, Q[s][i]) : Q[s][i];
+        P[s][i] = ex2_approx(dt[i] * a2), Q[s][i] = dtu[i] * Bv[s][i];
+        qt[s] = i ? fmaf(P[s][i], qt[s], Q[s][i]) : Q[s][i];
       }
-      if constexpr (Cfg::kSplit) {
-        plo[s] = ex2_approx(sd[0] * a2);
-        const float phi = ex2_approx(sd[1] * a2);
-        pt[s] = plo[s] * phi, qt[s] = fmaf(phi, qlo[s], qhi);
-      } else {
-        pt[s] = ex2_approx(sd[0] * a2), qt[s] = qlo[s];
-      }
+      pt[s] = ex2_approx(sdt * a2);
     } else {
 #pragma unroll
       for (int i = 0; i < K; ++i) {
@@ -70,19 +58,14 @@ __device__ __forceinline__ void ck_state_maps(const float (&dt)[Cfg::kItems], co
     hin[s] = __shfl_up_sync(0xffffffffu, qt[s], 1, TL);
     if (tl == 0) hin[s] = carry[s];
   }
-  // The state entering the second half (kSplit), so that both halves' walks start now.
-  float hmid[NS];
-#pragma unroll
-  for (int s = 0; s < NS; ++s) hmid[s] = Cfg::kSplit ? fmaf(plo[s], hin[s], qlo[s]) : 0.f;
   // y over the states in order n, n + 1 at every step: the same sums as one state at a time.
 #pragma unroll
   for (int i = 0; i < K; ++i) {
 #pragma unroll
     for (int s = 0; s < NS; ++s) {
       if constexpr (Cfg::kTwoPass) {
-        float& h = i < K1 ? hin[s] : hmid[s];
-        h = fmaf(P[s][i], h, Q[s][i]);
-        y[i] = fmaf(Cv[s][i], h, y[i]);
+        hin[s] = fmaf(P[s][i], hin[s], Q[s][i]);
+        y[i] = fmaf(Cv[s][i], hin[s], y[i]);
       } else {
         y[i] = fmaf(Cv[s][i], fmaf(P[s][i], hin[s], Q[s][i]), y[i]);
       }

@@ -66,10 +66,10 @@ struct ScanBwdWorkspace {
 /// Shortest sequence the forward runs on the chunked or rows kernel (N <= 16); shorter ones, the RL
 /// regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
 constexpr int64_t kChunkedFwdMinLen = 32;
-/// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..19); the
-/// environment variable MDQN_SCAN_CK_VARIANT=0..19 overrides it (benchmark and tests).
+/// Which mapping of the chunked kernel runs (selective_scan_chunked.cuh, CkCfg0..15); the
+/// environment variable MDQN_SCAN_CK_VARIANT=0..15 overrides it (benchmark and tests).
 constexpr int kChunkedFwdVariant = 14;
-constexpr int kChunkedFwdVariants = 20;
+constexpr int kChunkedFwdVariants = 16;
 int chunked_fwd_variant();
 /// What the compiler and the occupancy calculator made of chunked mapping v on the current device
 /// (benchmark notes): its shape, registers, spills and resident blocks per SM.
@@ -94,10 +94,6 @@ constexpr bool kRowsFwdByDefault = false;
 /// share the load with the SFU; MDQN_SCAN_RW_POLY=0|1 overrides it (benchmark and tests).
 constexpr bool kRowsFwdPoly = false;
 bool rows_fwd_poly();
-/// Threads per row of the rows kernel: 1 (all N states in one thread) or 2 (every other state each,
-/// twice the warps; N > 4); MDQN_SCAN_RW_SPLIT=1|2 overrides it (benchmark and tests).
-constexpr int kRowsFwdSplit = 1;
-int rows_fwd_split();
 /// The kernel launch_fwd_f32 takes for `p` on a GPU of `sm_count` SMs; MDQN_SCAN_FWD=seq|chunked|rows
 /// forces one (tests, benchmark) where its limits allow.
 FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count);

@@ -79,16 +79,8 @@ bool rows_fwd_poly() {
   throw std::runtime_error(std::string("MDQN_SCAN_RW_POLY: expected 0 or 1, got '") + v + "'");
 }
 
-int rows_fwd_split() {
-  const char* v = std::getenv("MDQN_SCAN_RW_SPLIT");
-  if (!v || !*v) return kRowsFwdSplit;
-  if ((*v == '1' || *v == '2') && !v[1]) return *v - '0';
-  throw std::runtime_error(std::string("MDQN_SCAN_RW_SPLIT: expected 1 or 2, got '") + v + "'");
-}
-
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
-  const detail::FwdChoice choice{fwd_kernel_for(p, current_sm_count()), chunked_fwd_variant(), rows_fwd_poly(),
-                                 rows_fwd_split()};
+  const detail::FwdChoice choice{fwd_kernel_for(p, current_sm_count()), chunked_fwd_variant(), rows_fwd_poly()};
   detail::run_fwd_f32(p, choice, detail::StreamLaunch{stream});
 }
 

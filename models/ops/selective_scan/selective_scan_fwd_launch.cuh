@@ -11,13 +11,11 @@
 namespace mdqn::ops::cuda::detail {
 
 // What launch_fwd_f32 decides before launching: the kernel and, for the two long-sequence kernels,
-// which of their compiled instances (fwd_kernel_for, chunked_fwd_variant, rows_fwd_poly,
-// rows_fwd_split).
+// which of their compiled instances (fwd_kernel_for, chunked_fwd_variant, rows_fwd_poly).
 struct FwdChoice {
   FwdKernel kernel = FwdKernel::kSequential;
   int chunked_variant = kChunkedFwdVariant;
   bool rows_poly = kRowsFwdPoly;
-  int rows_split = kRowsFwdSplit;
 };
 
 // Calls f(CkCfgV{}) for chunked mapping v (0 .. kChunkedFwdVariants - 1; others take CkCfg0).
@@ -39,10 +37,6 @@ void with_chunked_cfg(int v, F&& f) {
     case 13: f(CkCfg13{}); break;
     case 14: f(CkCfg14{}); break;
     case 15: f(CkCfg15{}); break;
-    case 16: f(CkCfg16{}); break;
-    case 17: f(CkCfg17{}); break;
-    case 18: f(CkCfg18{}); break;
-    case 19: f(CkCfg19{}); break;
     default: f(CkCfg0{}); break;
   }
 }
@@ -60,24 +54,11 @@ void run_chunked_fwd(const SelectiveScanParams& p, int vec, Launch& launch) {
          Cfg::kThreads, p, vec, tiles);
 }
 
-template <int kN, int kPoly, int kSplit, class Launch>
+template <int kN, int kPoly, class Launch>
 void run_rows_fwd(const SelectiveScanParams& p, int vec, Launch& launch) {
   const int64_t tiles = (p.dim_per_group + kRwThreads - 1) / kRwThreads;
-  launch("scan_fwd_rows_kernel", scan_fwd_rows_kernel<kN, kPoly, kSplit>,
-         dim3(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch)), kRwThreads * kSplit, p, vec,
-         tiles);
-}
-
-// The rows kernel's instance for N and the choice: with poly, 3 of 16 decays on the FMA pipe (2 of 8
-// per thread with two threads per row), 2 of 8 (1 of 4); N <= 4 has one instance.
-template <class Launch>
-void run_rows_fwd_for(const SelectiveScanParams& p, const FwdChoice& c, int vec, Launch& launch) {
-  const bool split = c.rows_split == 2;
-  if (p.dstate <= 4) run_rows_fwd<4, 0, 1>(p, vec, launch);
-  else if (p.dstate <= 8 && split) c.rows_poly ? run_rows_fwd<8, 1, 2>(p, vec, launch) : run_rows_fwd<8, 0, 2>(p, vec, launch);
-  else if (p.dstate <= 8) c.rows_poly ? run_rows_fwd<8, 2, 1>(p, vec, launch) : run_rows_fwd<8, 0, 1>(p, vec, launch);
-  else if (split) c.rows_poly ? run_rows_fwd<16, 2, 2>(p, vec, launch) : run_rows_fwd<16, 0, 2>(p, vec, launch);
-  else c.rows_poly ? run_rows_fwd<16, 3, 1>(p, vec, launch) : run_rows_fwd<16, 0, 1>(p, vec, launch);
+  launch("scan_fwd_rows_kernel", scan_fwd_rows_kernel<kN, kPoly>,
+         dim3(static_cast<unsigned>(p.ngroups * tiles), static_cast<unsigned>(p.batch)), kRwThreads, p, vec, tiles);
 }
 
 template <class Launch>
@@ -88,7 +69,9 @@ void run_fwd_f32(const SelectiveScanParams& p, const FwdChoice& c, Launch&& laun
   if (c.kernel != FwdKernel::kSequential && row_vec_ok(p.out_ptr, p.out_l_stride, p.out_batch_stride, p.out_d_stride))
     vec |= kVecOut;
   if (c.kernel == FwdKernel::kRows) {
-    run_rows_fwd_for(p, c, vec, launch);
+    if (p.dstate <= 4) run_rows_fwd<4, 0>(p, vec, launch);
+    else if (p.dstate <= 8) c.rows_poly ? run_rows_fwd<8, 2>(p, vec, launch) : run_rows_fwd<8, 0>(p, vec, launch);
+    else c.rows_poly ? run_rows_fwd<16, 3>(p, vec, launch) : run_rows_fwd<16, 0>(p, vec, launch);
     return;
   }
   if (c.kernel == FwdKernel::kChunked) {

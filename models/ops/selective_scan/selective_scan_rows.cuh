@@ -18,52 +18,37 @@ constexpr int kRwItems = kCkItems;  // steps per register group (two 16-byte loa
 constexpr int kRwTile = 64;      // steps of B/C per staged shared-memory tile
 constexpr int kRwL2Ahead = 128;  // steps ahead at which u, delta and z are asked of L2
 
-// One group's raw inputs of a row: kRwItems steps of u from t0, and kOwn steps of delta and (if
-// present) z from t0 + first (the steps whose softplus and gate this thread does).
-template <int kOwn>
+// One group's raw inputs of a row: kRwItems steps of u, delta and (if present) z from t0.
 struct RwGroup {
-  float u[kRwItems], dl[kOwn], z[kOwn];
+  float u[kRwItems], dl[kRwItems], z[kRwItems];
 };
-template <int kOwn>
-__device__ __forceinline__ void rw_load(RwGroup<kOwn>& g, const float* u, const float* dl, const float* z,
-                                        const SelectiveScanParams& p, int64_t t0, int first, int vec) {
+__device__ __forceinline__ void rw_load(RwGroup& g, const float* u, const float* dl, const float* z,
+                                        const SelectiveScanParams& p, int64_t t0, int vec) {
   load_seq<kRwItems>(u, p.u_l_stride, t0, p.seqlen, vec & kVecU, g.u);
-  load_seq<kOwn>(dl, p.delta_l_stride, t0 + first, p.seqlen, vec & kVecDelta, g.dl);
-  if (z) load_seq<kOwn>(z, p.z_l_stride, t0 + first, p.seqlen, vec & kVecZ, g.z);
+  load_seq<kRwItems>(dl, p.delta_l_stride, t0, p.seqlen, vec & kVecDelta, g.dl);
+  if (z) load_seq<kRwItems>(z, p.z_l_stride, t0, p.seqlen, vec & kVecZ, g.z);
 }
 
-// grid (ngroups * tiles_per_group, batch), kRwThreads * kSplit threads; needs dstate <= kN. The first
-// kPoly states of each thread take their decay from ex2_poly: the SFU does 16 exp2 per SM per clock
-// against 128 FMAs, so with every decay on it the kernel waits on the SFU while the FMA pipe idles.
-// kSplit = 2: two adjacent threads share a row, each holding every other state (n = 2 m + part), so
-// that a shape gives twice the warps (at (16, 2048) one thread per row is under 8 warps per SM). Each
-// of the pair does the softplus, the gate and the store of half the group's steps; the pair
-// exchanges dt and its partial y over the row's states by shuffles.
-// With two threads per row, 4 blocks per SM (<= 128 registers) keep (16, 2048)'s 512 blocks in one wave.
-template <int kN, int kPoly, int kSplit = 1>
-__global__ void __launch_bounds__(kRwThreads * kSplit, kSplit > 1 ? 4 : 0)
+// grid (ngroups * tiles_per_group, batch), kRwThreads threads; needs dstate <= kN. The first kPoly
+// states take their decay from ex2_poly: the SFU does 16 exp2 per SM per clock against 128 FMAs,
+// so with every decay on it the kernel waits on the SFU while the FMA pipe idles.
+template <int kN, int kPoly>
+__global__ void __launch_bounds__(kRwThreads)
     scan_fwd_rows_kernel(const SelectiveScanParams p, int vec, int64_t tiles_per_group) {
-  constexpr int S = kSplit, kNS = kN / S, kOwn = kRwItems / S;
-  // With S = 2 the pair reads rows n and n + 1 of a tile at once: a row stride of 4 words past a
-  // multiple of 32 puts them on different banks.
-  constexpr int kStride = kRwTile + (S > 1 ? 4 : 0);
   static_assert(kRwTile % kRwItems == 0 && kRwL2Ahead % 32 == 0, "tiles hold whole groups");
-  static_assert((S == 1 || S == 2) && kN % S == 0 && kOwn % 4 == 0, "one or two threads per row");
-  __shared__ __align__(16) float sBC[2][2][kN][kStride];  // double-buffered [B or C][n][step]
-  const int part = static_cast<int>(threadIdx.x % S);
+  __shared__ __align__(16) float sBC[2][2][kN][kRwTile];  // double-buffered [B or C][n][step]
   const int64_t g = blockIdx.x / tiles_per_group;
-  const int64_t c = (blockIdx.x % tiles_per_group) * kRwThreads + threadIdx.x / S;
+  const int64_t c = (blockIdx.x % tiles_per_group) * kRwThreads + threadIdx.x;
   const int64_t b = blockIdx.y, L = p.seqlen;
   // A channel past its group's end runs channel 0 of the group (it must reach the barriers) and
   // stores nothing.
   const bool ok = c < p.dim_per_group;
   const int64_t d = g * p.dim_per_group + (ok ? c : 0);
-  float A2[kNS], h[kNS];
+  float A2[kN], h[kN];
 #pragma unroll
-  for (int m = 0; m < kNS; ++m) {
-    const int n = m * S + part;
-    A2[m] = n < p.dstate ? fptr(p.A_ptr)[d * p.A_d_stride + n * p.A_n_stride] * kLog2e : 0.f;
-    h[m] = 0.f;
+  for (int n = 0; n < kN; ++n) {
+    A2[n] = n < p.dstate ? fptr(p.A_ptr)[d * p.A_d_stride + n * p.A_n_stride] * kLog2e : 0.f;
+    h[n] = 0.f;
   }
   const float Dd = p.D_ptr ? fptr(p.D_ptr)[d * p.D_stride] : 0.f;
   const float bias = p.delta_bias_ptr ? fptr(p.delta_bias_ptr)[d * p.delta_bias_stride] : 0.f;
@@ -71,26 +56,25 @@ __global__ void __launch_bounds__(kRwThreads * kSplit, kSplit > 1 ? 4 : 0)
   const float *u = rp.u, *dl = rp.dl, *z = rp.z, *Bg = rp.Bg, *Cg = rp.Cg;
   float* out = rp.out;
   const int64_t n_tiles = (L + kRwTile - 1) / kRwTile;
-  const int first = part * kOwn;  // this thread's first own step in a group
 
-  stage_bc_tile<kRwThreads * S, kRwTile, kN, false>(sBC[0], p, Bg, Cg, 0, vec);
+  stage_bc_tile<kRwThreads, kRwTile, kN, false>(sBC[0], p, Bg, Cg, 0, vec);
   cp_async_commit();
-  RwGroup<kOwn> next;
-  rw_load(next, u, dl, z, p, 0, first, vec);
+  RwGroup next;
+  rw_load(next, u, dl, z, p, 0, vec);
   for (int64_t j = 0; j < n_tiles; ++j) {
     if (j + 1 < n_tiles)
-      stage_bc_tile<kRwThreads * S, kRwTile, kN, false>(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kRwTile, vec);
+      stage_bc_tile<kRwThreads, kRwTile, kN, false>(sBC[(j + 1) & 1], p, Bg, Cg, (j + 1) * kRwTile, vec);
     cp_async_commit();  // possibly empty: keeps "all but the newest group" meaning tile j
     cp_async_wait_prev();
     __syncthreads();
-    const float(&tB)[kN][kStride] = sBC[j & 1][0];
-    const float(&tC)[kN][kStride] = sBC[j & 1][1];
+    const float(&tB)[kN][kRwTile] = sBC[j & 1][0];
+    const float(&tC)[kN][kRwTile] = sBC[j & 1][1];
 #pragma unroll 1
     for (int q = 0; q < kRwTile / kRwItems; ++q) {
       const int64_t t0 = j * kRwTile + q * kRwItems;
       if (t0 >= L) break;  // uniform over the block
-      const RwGroup<kOwn> cur = next;
-      if (t0 + kRwItems < L) rw_load(next, u, dl, z, p, t0 + kRwItems, first, vec);
+      const RwGroup cur = next;
+      if (t0 + kRwItems < L) rw_load(next, u, dl, z, p, t0 + kRwItems, vec);
       if (t0 % 32 == 0 && t0 + kRwL2Ahead < L) {  // one 128-byte line of each row per 32 steps
         const int64_t ta = t0 + kRwL2Ahead;
         prefetch_l2(u + ta * p.u_l_stride);
@@ -99,31 +83,17 @@ __global__ void __launch_bounds__(kRwThreads * kSplit, kSplit > 1 ? 4 : 0)
       }
       const int valid = L - t0 < kRwItems ? static_cast<int>(L - t0) : kRwItems;  // 32-bit compares below
       float dt[kRwItems], dtu[kRwItems], y[kRwItems];
-      float own[kOwn];  // dt of this thread's own steps
-#pragma unroll
-      for (int i = 0; i < kOwn; ++i) {
-        float x = cur.dl[i] + bias;
-        if (p.delta_softplus) x = softplus_fast(x);
-        own[i] = first + i < valid ? x : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
-      }
-#pragma unroll
-      for (int i = 0; i < kOwn; ++i) {
-        if constexpr (S == 1) {
-          dt[i] = own[i];
-        } else {  // the partner's own steps are the other half of the group
-          const float other = __shfl_xor_sync(0xffffffffu, own[i], 1);
-          dt[i] = part ? other : own[i], dt[kOwn + i] = part ? own[i] : other;
-        }
-      }
 #pragma unroll
       for (int i = 0; i < kRwItems; ++i) {
+        float x = cur.dl[i] + bias;
+        if (p.delta_softplus) x = softplus_fast(x);
+        dt[i] = i < valid ? x : 0.f;  // past L: decay exp2(0) = 1 and input 0, the identity
         dtu[i] = dt[i] * cur.u[i];
-        y[i] = S == 1 ? Dd * cur.u[i] : 0.f;  // with S = 2, D u joins after the pair's sum
+        y[i] = Dd * cur.u[i];
       }
       const int off = q * kRwItems;
 #pragma unroll
-      for (int m = 0; m < kNS; ++m) {
-        const int n = m * S + part;
+      for (int n = 0; n < kN; ++n) {
 #pragma unroll
         for (int v = 0; v < kRwItems / 4; ++v) {
           const float4 bq = *reinterpret_cast<const float4*>(&tB[n][off + 4 * v]);
@@ -132,28 +102,17 @@ __global__ void __launch_bounds__(kRwThreads * kSplit, kSplit > 1 ? 4 : 0)
 #pragma unroll
           for (int e = 0; e < 4; ++e) {
             const int i = 4 * v + e;
-            const float a = m < kPoly ? ops::detail::ex2_poly(dt[i] * A2[m]) : ex2_approx(dt[i] * A2[m]);
-            h[m] = fmaf(a, h[m], dtu[i] * Bv[e]);
-            y[i] = fmaf(Cv[e], h[m], y[i]);
+            const float a = n < kPoly ? ops::detail::ex2_poly(dt[i] * A2[n]) : ex2_approx(dt[i] * A2[n]);
+            h[n] = fmaf(a, h[n], dtu[i] * Bv[e]);
+            y[i] = fmaf(Cv[e], h[n], y[i]);
           }
-        }
-      }
-      float yo[kOwn];  // y of this thread's own steps
-#pragma unroll
-      for (int i = 0; i < kOwn; ++i) {
-        if constexpr (S == 1) {
-          yo[i] = y[i];
-        } else {  // the pair's partial sums over its states; both halves get the same bits
-          const float lo = y[i] + __shfl_xor_sync(0xffffffffu, y[i], 1);
-          const float hi = y[kOwn + i] + __shfl_xor_sync(0xffffffffu, y[kOwn + i], 1);
-          yo[i] = fmaf(Dd, part ? cur.u[kOwn + i] : cur.u[i], part ? hi : lo);
         }
       }
       if (z) {
 #pragma unroll
-        for (int i = 0; i < kOwn; ++i) yo[i] *= silu_fast(cur.z[i]);
+        for (int i = 0; i < kRwItems; ++i) y[i] *= silu_fast(cur.z[i]);
       }
-      if (ok) ck_store(out, p.out_l_stride, t0 + first, L, vec & kVecOut, yo);
+      if (ok) ck_store(out, p.out_l_stride, t0, L, vec & kVecOut, y);
     }
     __syncthreads();  // tile j's buffer is restaged at iteration j + 1
   }
