@@ -37,8 +37,12 @@ for spec in "${profiles[@]}"; do
     "$ncu" --import "$out/ncu_$name.ncu-rep" --page details >"$out/ncu_$name.txt" 2>&1
     # Warp stall reasons (cycles per issued instruction), which the details page only summarizes.
     "$ncu" --import "$out/ncu_$name.ncu-rep" --page raw 2>&1 |
-      grep -E "smsp__average_warps_issue_stalled_[a-z_]+_per_issue_active.ratio|l1tex__data_pipe_lsu_wavefronts_mem_shared.sum |sm__pipe_[a-z_]+_cycles_active.avg.pct_of_peak_sustained_active|sm__inst_executed_pipe_[a-z_]+.avg.pct" \
+      grep -E "smsp__average_warps_issue_stalled_[a-z_]+_per_issue_active.ratio|l1tex__data_pipe_lsu_wavefronts_mem_shared.sum |l1tex__data_bank_conflicts_pipe_lsu_mem_shared.sum |l1tex__throughput.avg.pct|l1tex__t_sectors_pipe_lsu_mem_global_op_ld.sum |l1tex__t_requests_pipe_lsu_mem_global_op_ld.sum |sm__pipe_[a-z_]+_cycles_active.avg.pct_of_peak_sustained_active|sm__inst_executed_pipe_[a-z_]+.avg.pct" \
       >>"$out/ncu_$name.txt"
+    # Per SASS instruction: executed count and warp stall samples (the SourceCounters section of
+    # --set full), to see which instructions of a loop the warps wait on.
+    "$ncu" --import "$out/ncu_$name.ncu-rep" --page source --csv --print-source sass >"$out/ncu_${name}_sass.csv" 2>&1 ||
+      echo "ncu $name: no source page"
     grep -E "Duration|Memory Throughput|DRAM Throughput|Compute \(SM\)|Registers Per|Achieved Occupancy|Theoretical Occupancy|Waves Per SM|Block Limit|Issue Slots Busy|Executed Ipc A|One or More|No Eligible|Warp Cycles Per Issued|Stall|stall" "$out/ncu_$name.txt" | head -40
   else
     grep -iE "error|permission|ERR_" "$out/ncu_${name}_run.log" | head -5
