@@ -65,7 +65,8 @@ torch::Tensor run_emulated(Fwd k, const Inputs& in, bool softplus) {
 
 // The backward through launch_bwd_f32's own launch sequence (run_bwd_f32: checkpoint pass, gradient
 // pass, the reductions over a group's blocks and over the batch). Gradients start as NaN.
-std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tensor& dout, bool softplus) {
+std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tensor& dout, bool softplus,
+                                            bool poly_decay) {
   namespace mc = mdqn::ops::cuda;
   const torch::Tensor out = torch::empty(in.u.sizes());  // the backward reads no forward output
   mdqn::ops::SelectiveScanBwdParams p;
@@ -97,7 +98,7 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   ws.dA_part = dA_part.data_ptr<float>();
   ws.dD_part = p.dD_ptr ? dD_part.data_ptr<float>() : nullptr;
   ws.ddelta_bias_part = p.ddelta_bias_ptr ? ddb_part.data_ptr<float>() : nullptr;
-  kd::run_bwd_f32(p, ws, emu::HostLaunch{});
+  kd::run_bwd_f32(p, ws, emu::HostLaunch{}, poly_decay);
   return {du, ddelta, dA, dB.view(in.B.sizes()), dC.view(in.C.sizes()), dD, dz, ddb};
 }
 
@@ -193,17 +194,21 @@ TEST_CASE("selective_scan cuda emulated: the backward matches the CPU op's gradi
     const torch::Tensor dout = torch::randn(in.u.sizes());
     Inputs ref = with_grad(in, torch::kFloat64);
     run_fused(ref, c.softplus).backward(dout.to(torch::kFloat64));
-    const std::vector<torch::Tensor> want = grads(ref), got = run_emulated_bwd(in, dout, c.softplus);
-    // du, ddelta, dA, dB, dC, dD, dz, ddelta_bias: the [cuda] cases' tolerances
-    const char* names[] = {"du", "ddelta", "dA", "dB", "dC", "dD", "dz", "ddelta_bias"};
-    const double rt[] = {1.2e-3, 3e-3, 1e-3, 6e-4, 6e-4, 1e-3, 1e-3, 1e-3};
-    const double at[] = {4e-3, 2e-2, 5e-3, 2e-3, 2e-3, 1e-3, 1e-3, 1e-3};
-    for (size_t i = 0; i < 8; ++i) {
-      INFO(names[i]);
-      REQUIRE(want[i].defined() == got[i].defined());
-      if (!want[i].defined()) continue;
-      CHECK(got[i].isfinite().all().item<bool>());
-      CHECK(mismatch(got[i], want[i], rt[i], at[i]) == "");
+    const std::vector<torch::Tensor> want = grads(ref);
+    for (bool poly : {false, true}) {  // decays from exp2f (here std::exp2f) or from ex2_poly
+      INFO("poly decay " << poly);
+      const std::vector<torch::Tensor> got = run_emulated_bwd(in, dout, c.softplus, poly);
+      // du, ddelta, dA, dB, dC, dD, dz, ddelta_bias: the [cuda] cases' tolerances
+      const char* names[] = {"du", "ddelta", "dA", "dB", "dC", "dD", "dz", "ddelta_bias"};
+      const double rt[] = {1.2e-3, 3e-3, 1e-3, 6e-4, 6e-4, 1e-3, 1e-3, 1e-3};
+      const double at[] = {4e-3, 2e-2, 5e-3, 2e-3, 2e-3, 1e-3, 1e-3, 1e-3};
+      for (size_t i = 0; i < 8; ++i) {
+        INFO(names[i]);
+        REQUIRE(want[i].defined() == got[i].defined());
+        if (!want[i].defined()) continue;
+        CHECK(got[i].isfinite().all().item<bool>());
+        CHECK(mismatch(got[i], want[i], rt[i], at[i]) == "");
+      }
     }
   }
 }

@@ -110,10 +110,10 @@ TEST_CASE("selective_scan cuda: the forward kernel chosen by shape", "[models][s
   Shape s;
   s.L = 64;
   const auto in = leaves(make_inputs(s, 7), torch::kCUDA, torch::kFloat32);
-  // One past the last mapping, a negative number, trailing characters, and a non-boolean.
+  // One past the last mapping, a negative number, trailing characters, a non-boolean, an unknown decay.
   const std::string past_last = "MDQN_SCAN_CK_VARIANT=" + std::to_string(mdqn::ops::cuda::kChunkedFwdVariants);
   for (const std::string& kv : {past_last, std::string("MDQN_SCAN_CK_VARIANT=-1"), std::string("MDQN_SCAN_CK_VARIANT=8x"),
-                                std::string("MDQN_SCAN_RW_POLY=yes")}) {
+                                std::string("MDQN_SCAN_RW_POLY=yes"), std::string("MDQN_SCAN_BWD_DECAY=fast")}) {
     const std::string name = kv.substr(0, kv.find('='));
     setenv(name.c_str(), kv.substr(kv.find('=') + 1).c_str(), 1);
     const ForceFwdKernel force(name == "MDQN_SCAN_RW_POLY" ? "rows" : "chunked");

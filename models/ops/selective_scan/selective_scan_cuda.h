@@ -102,6 +102,11 @@ FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count);
 /// std::runtime_error naming the CUDA error if a launch fails.
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream);
 
+/// Whether the backward (its checkpoint pass and gradient pass) computes decays with ex2_poly instead
+/// of the SFU's exp2f (selective_scan_kernel.cuh, scan_decay); MDQN_SCAN_BWD_DECAY=poly|sfu overrides it.
+constexpr bool kBwdPolyDecay = false;
+bool bwd_poly_decay();
+
 /// Launches the backward (checkpoint pass, gradient pass, fixed-order reductions) on `stream`.
 /// Gradient outputs must be contiguous; no atomics, so repeated calls give identical bits.
 void launch_bwd_f32(const SelectiveScanBwdParams& p, const ScanBwdWorkspace& ws, CUstream_st* stream);

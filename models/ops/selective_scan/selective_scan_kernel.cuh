@@ -13,6 +13,7 @@
 #include <string>
 
 #include "models/ops/selective_scan/selective_scan_cuda.h"
+#include "models/ops/selective_scan/selective_scan_ex2_poly.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
 
 namespace mdqn::ops::cuda::detail {
@@ -25,6 +26,16 @@ constexpr int kVecU = 1, kVecDelta = 2, kVecZ = 4, kVecB = 8, kVecC = 16, kVecDo
 __host__ __device__ constexpr int chunk_for(int S) { return S >= 4 ? 2 : 8 / S; }
 // The forward keeps fewer steps in flight than the backward: fewer registers, more resident warps.
 __host__ __device__ constexpr int fwd_chunk_for(int S) { return S >= 4 ? 2 : 8 / S; }
+
+// A step's decay exp2(dt A log2e). kPoly: ex2_poly, whose error vanishes as the argument goes to 0
+// (its constant term is 1, its slope within 3e-7 of ln 2), so a slowly decaying state (a near 1,
+// memory of 1 / (1 - a) steps) does not gather a per-step bias over its memory; the SFU's exp2f
+// (2 ulp) did, by up to 35x the CPU float32 op's gradient error at L = 4097 (docs/performance.md).
+template <bool kPoly>
+__device__ __forceinline__ float scan_decay(float x) {
+  if constexpr (kPoly) return ops::detail::ex2_poly(x);
+  else return exp2f(x);
+}
 
 __device__ __forceinline__ float softplus_f(float x) { return x <= 20.f ? log1pf(expf(x)) : x; }
 __device__ __forceinline__ float sigmoid_f(float x) { return 1.f / (1.f + expf(-x)); }
@@ -128,7 +139,8 @@ __device__ __forceinline__ void prefetch_l2(const float* q) { asm volatile("pref
 // Four resident blocks (32 warps per SM) where 64 registers suffice without spills (ptxas, sm_90:
 // 1 or 2 states per lane and at least 4 lanes): at RL sizes the kernel waits on memory, and more
 // warps hide more of it. The others spilled at 64 (4 states: 104 bytes) and keep three.
-template <int W, int S, int KT, bool kCheckpoint>
+// kPolyDecay: the decay of scan_decay<true> (the backward's checkpoint pass, matching its recompute).
+template <int W, int S, int KT, bool kCheckpoint, bool kPolyDecay = false>
 __global__ void __launch_bounds__(kScanThreads, (S <= 2 && W >= 4) ? 4 : 3)
     scan_fwd_kernel(const SelectiveScanParams p, int vec, float* __restrict__ states, int64_t n_chunks) {
   constexpr int kRows = kScanThreads / W, kPer = per_lane<W, KT>();
@@ -217,7 +229,7 @@ __global__ void __launch_bounds__(kScanThreads, (S <= 2 && W >= 4) ? 4 : 3)
       const float2 q = bc[rib][k];
 #pragma unroll
       for (int s = 0; s < S; ++s) {
-        h[s] = exp2f(q.x * A2[s]) * h[s] + q.y * (Bv[s][k] * Bmask[s]);
+        h[s] = scan_decay<kPolyDecay>(q.x * A2[s]) * h[s] + q.y * (Bv[s][k] * Bmask[s]);
         if constexpr (!kCheckpoint) acc[k] += Cv[s][k] * h[s];
       }
     }
