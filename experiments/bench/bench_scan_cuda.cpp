@@ -212,7 +212,7 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
       setenv("MDQN_SCAN_FWD", "seq", 1);
       r.rows.push_back(time_cuda("sequential-kernel fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan)));
       unsetenv("MDQN_SCAN_FWD");
-      // The chunked kernel's mappings (selective_scan_chunked.cuh, CkCfg0..15), same inputs.
+      // The chunked kernel's mappings (selective_scan_chunked_cfg.cuh), same inputs.
       chunked_variants(r, s, nog, reps, inner);
       setenv("MDQN_SCAN_FWD", "rows", 1);  // one thread per row (selective_scan_rows.cuh)
       for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states

@@ -48,7 +48,11 @@ struct CkCfg {
 // 9, 10: 8 and 7 with the two-pass state loop (TWOPASS);
 // 11-13: two-pass, 8 steps per lane, two states per iteration (NS = 2): 4 lanes at 2 and at 3 blocks
 //    per SM, and 2 lanes (one shuffle round) at 4 blocks of 4 warps;
-// 14, 15: 9 and 8 with the next chunk's u and delta loaded one chunk ahead (PF).
+// 14, 15: 9 and 8 with the next chunk's u and delta loaded one chunk ahead (PF);
+// 16-19: two channels per thread at 8 steps per lane, two-pass (16, 17: 4 lanes, 4 warps, 4 blocks
+//    per SM; 18, 19: 8 lanes, 8 warps, 2 blocks per SM; 17 and 19 with PF). ncu on an H200 put the
+//    L1/shared pipe at 78% for 14, its busiest unit: each B/C value read from shared memory serves
+//    two channels here, half the shared wavefronts per element, for ~10% more instructions.
 // 14 is the default (kChunkedFwdVariant): on an H100 (2026-12-22, docs/performance.md) the fastest
 // at 4 of 6 shapes and within 1% of the fastest at the other two; 1.297 ms at (16, 2048, 4096, 16)
 // against 1.378 for 9 and 1.392 for 8.
@@ -68,5 +72,9 @@ using CkCfg12 = CkCfg<2, 4, 1, 4, 8, false, true, 2>;
 using CkCfg13 = CkCfg<4, 8, 1, 3, 8, false, true, 2>;
 using CkCfg14 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true>;
 using CkCfg15 = CkCfg<4, 8, 1, 2, 16, false, false, 1, true>;
+using CkCfg16 = CkCfg<4, 4, 2, 4, 8, false, true, 1, false>;
+using CkCfg17 = CkCfg<4, 4, 2, 4, 8, false, true, 1, true>;
+using CkCfg18 = CkCfg<8, 8, 2, 2, 8, false, true, 1, false>;
+using CkCfg19 = CkCfg<8, 8, 2, 2, 8, false, true, 1, true>;
 
 }  // namespace mdqn::ops::cuda::detail

@@ -37,6 +37,10 @@ void with_chunked_cfg(int v, F&& f) {
     case 13: f(CkCfg13{}); break;
     case 14: f(CkCfg14{}); break;
     case 15: f(CkCfg15{}); break;
+    case 16: f(CkCfg16{}); break;
+    case 17: f(CkCfg17{}); break;
+    case 18: f(CkCfg18{}); break;
+    case 19: f(CkCfg19{}); break;
     default: f(CkCfg0{}); break;
   }
 }
