@@ -164,4 +164,5 @@ inline void cp_async16(float* smem, const float* gmem) { std::memcpy(smem, gmem,
 inline void cp_async_commit() {}
 inline void cp_async_wait_prev() {}
 inline void prefetch_l2(const float*) {}
+inline void prefetch_l1(const float*) {}
 }  // namespace mdqn::ops::cuda::detail

@@ -81,6 +81,12 @@ __global__ void __launch_bounds__(Cfg::kThreads, Cfg::kMinBlocks)
       const int64_t tc = j * kCkTile + c * kCkChunk;
       if (tc >= L) break;  // uniform over the block
       const int64_t ts = tc + tl * kItems;  // this lane's first step
+      if constexpr (Cfg::kZL1) {  // this chunk's z, read after the state loop
+        if (z && ts < L) {
+#pragma unroll
+          for (int k = 0; k < kCkChan; ++k) prefetch_l1(z + d[k] * p.z_d_stride + ts * p.z_l_stride);
+        }
+      }
       // The next chunks' rows are fetched into L2 now, so their loads below hit L2, not DRAM.
       if (ts + 2 * kCkChunk < L) {
 #pragma unroll

@@ -17,11 +17,13 @@ namespace mdqn::ops::cuda::detail {
 // NS: states per iteration of the state loop (1 or 2; ck_state_maps). PF: the next chunk's u and delta
 // are loaded right after this chunk's state loop (in the registers its maps used), so their latency
 // hides behind the gate and the stores instead of stalling every warp at the next chunk's start.
+// ZL1: z (loaded after the state loop) is asked of L1 at the chunk's start (prefetch.global.L1, no
+// register held): ncu on an H200 put 11% of mapping 14's stall samples on the gate's first use of z.
 template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = true, bool TWOPASS = false, int NS = 1,
-          bool PF = false>
+          bool PF = false, bool ZL1 = false>
 struct CkCfg {
   static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS, kStates = NS;
-  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS, kPrefetch = PF;
+  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS, kPrefetch = PF, kZL1 = ZL1 && !ZEARLY;
   // 3-4 blocks per SM need most of the SM's memory as shared: the launcher asks for that carveout.
   static constexpr bool kMaxShared = MINB > 2;
   static constexpr int kThreads = 32 * WARPS;
@@ -52,7 +54,8 @@ struct CkCfg {
 // 16-19: two channels per thread at 8 steps per lane, two-pass (16, 17: 4 lanes, 4 warps, 4 blocks
 //    per SM; 18, 19: 8 lanes, 8 warps, 2 blocks per SM; 17 and 19 with PF). ncu on an H200 put the
 //    L1/shared pipe at 78% for 14, its busiest unit: each B/C value read from shared memory serves
-//    two channels here, half the shared wavefronts per element, for ~10% more instructions.
+//    two channels here, half the shared wavefronts per element, for ~10% more instructions;
+// 20, 21: 14 and 17 with z asked of L1 at the chunk's start (ZL1).
 // 14 is the default (kChunkedFwdVariant): on an H100 (2026-12-22, docs/performance.md) the fastest
 // at 4 of 6 shapes and within 1% of the fastest at the other two; 1.297 ms at (16, 2048, 4096, 16)
 // against 1.378 for 9 and 1.392 for 8.
@@ -76,5 +79,7 @@ using CkCfg16 = CkCfg<4, 4, 2, 4, 8, false, true, 1, false>;
 using CkCfg17 = CkCfg<4, 4, 2, 4, 8, false, true, 1, true>;
 using CkCfg18 = CkCfg<8, 8, 2, 2, 8, false, true, 1, false>;
 using CkCfg19 = CkCfg<8, 8, 2, 2, 8, false, true, 1, true>;
+using CkCfg20 = CkCfg<4, 8, 1, 2, 16, false, true, 1, true, true>;
+using CkCfg21 = CkCfg<4, 4, 2, 4, 8, false, true, 1, true, true>;
 
 }  // namespace mdqn::ops::cuda::detail

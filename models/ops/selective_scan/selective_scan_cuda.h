@@ -66,10 +66,10 @@ struct ScanBwdWorkspace {
 /// Shortest sequence the forward runs on the chunked or rows kernel (N <= 16); shorter ones, the RL
 /// regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
 constexpr int64_t kChunkedFwdMinLen = 32;
-/// Which mapping of the chunked kernel runs (selective_scan_chunked_cfg.cuh, CkCfg0..19); the
-/// environment variable MDQN_SCAN_CK_VARIANT=0..19 overrides it (benchmark and tests).
+/// Which mapping of the chunked kernel runs (selective_scan_chunked_cfg.cuh, CkCfg0..21); the
+/// environment variable MDQN_SCAN_CK_VARIANT=0..21 overrides it (benchmark and tests).
 constexpr int kChunkedFwdVariant = 14;
-constexpr int kChunkedFwdVariants = 20;
+constexpr int kChunkedFwdVariants = 22;
 int chunked_fwd_variant();
 /// What the compiler and the occupancy calculator made of chunked mapping v on the current device
 /// (benchmark notes): its shape, registers, spills and resident blocks per SM.

@@ -41,6 +41,8 @@ void with_chunked_cfg(int v, F&& f) {
     case 17: f(CkCfg17{}); break;
     case 18: f(CkCfg18{}); break;
     case 19: f(CkCfg19{}); break;
+    case 20: f(CkCfg20{}); break;
+    case 21: f(CkCfg21{}); break;
     default: f(CkCfg0{}); break;
   }
 }

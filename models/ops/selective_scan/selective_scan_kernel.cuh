@@ -132,6 +132,7 @@ __device__ __forceinline__ FwdRowPtrs fwd_row_ptrs(const SelectiveScanParams& p,
 constexpr int kAhead = 4;
 #if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ void prefetch_l2(const float* q) { asm volatile("prefetch.global.L2 [%0];" ::"l"(q)); }
+__device__ __forceinline__ void prefetch_l1(const float* q) { asm volatile("prefetch.global.L1 [%0];" ::"l"(q)); }
 #endif
 
 // Forward in KT-step chunks, or (kCheckpoint) the backward's checkpoint pass: no output, the state
