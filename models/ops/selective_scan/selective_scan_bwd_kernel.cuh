@@ -4,8 +4,9 @@
 // the gradient pass walks chunks last to first, rebuilds the chunk's states in registers from its
 // checkpoint and runs the adjoint recurrence lambda_t = dy_t C_t + a_{t+1} lambda_{t+1} backwards.
 // One block holds kRows channels of one (batch, group); dB/dC are summed over them in shared
-// memory in a fixed order, then over blocks by reduce_partials_kernel; dA/dD/ddelta_bias are per-row
-// partials summed over the batch by the same kernel. No atomics: repeated calls give equal bits.
+// memory in a fixed order, then over blocks by reduce_partials_kernel
+// (selective_scan_reduce_kernel.cuh); dA/dD/ddelta_bias are per-row partials summed over the batch
+// by the same kernel. No atomics: repeated calls give equal bits.
 #include "models/ops/selective_scan/selective_scan_kernel.cuh"
 
 namespace mdqn::ops::cuda::detail {
@@ -176,41 +177,6 @@ __global__ void __launch_bounds__(kScanThreads, 2)
     if (lane + s * W < N) ws.dA_part[row * N + lane + s * W] = dA_acc[s];
   if (lane == 0 && ws.dD_part) ws.dD_part[row] = dD_acc;
   if (lane == 0 && ws.ddelta_bias_part) ws.ddelta_bias_part[row] = ddb_acc;
-}
-
-// The backward's fixed-order reductions, one launch (at RL sizes each launch is a few microseconds
-// of host time): elements [0, 2 * outer * inner) sum dB / dC over a group's `tiles` blocks (when
-// tiles > 1, else none), the next dim * dstate + 2 * dim elements sum dA[d, n], dD[d] and
-// ddelta_bias[d] over the batch. Each output is one thread's in-order sum: deterministic.
-__global__ void reduce_partials_kernel(const SelectiveScanBwdParams p, ScanBwdWorkspace ws, int64_t outer,
-                                       int64_t tiles, int64_t inner) {
-  const int64_t n_bc = tiles > 1 ? outer * inner : 0, nA = p.dim * p.dstate;
-  const int64_t total = 2 * n_bc + nA + 2 * p.dim;
-  for (int64_t i = blockIdx.x * static_cast<int64_t>(blockDim.x) + threadIdx.x; i < total;
-       i += static_cast<int64_t>(gridDim.x) * blockDim.x) {
-    if (i < 2 * n_bc) {
-      const bool is_c = i >= n_bc;
-      const int64_t o = (is_c ? i - n_bc : i) / inner, e = (is_c ? i - n_bc : i) % inner;
-      const float* part = is_c ? ws.dC_part : ws.dB_part;
-      float s = 0.f;
-      for (int64_t t = 0; t < tiles; ++t) s += part[(o * tiles + t) * inner + e];
-      static_cast<float*>(is_c ? p.dC_ptr : p.dB_ptr)[o * inner + e] = s;
-      continue;
-    }
-    const int64_t r = i - 2 * n_bc;
-    const float* src = ws.dA_part;
-    float* dst = static_cast<float*>(p.dA_ptr);
-    int64_t e = r, stride = nA;
-    if (r >= nA + p.dim) {
-      src = ws.ddelta_bias_part, dst = static_cast<float*>(p.ddelta_bias_ptr), e = r - nA - p.dim, stride = p.dim;
-    } else if (r >= nA) {
-      src = ws.dD_part, dst = static_cast<float*>(p.dD_ptr), e = r - nA, stride = p.dim;
-    }
-    if (!dst) continue;
-    float s = 0.f;
-    for (int64_t b = 0; b < p.batch; ++b) s += src[b * stride + e];
-    dst[e] = s;
-  }
 }
 
 }  // namespace mdqn::ops::cuda::detail

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "models/ops/selective_scan/selective_scan_bwd_kernel.cuh"
+#include "models/ops/selective_scan/selective_scan_reduce_kernel.cuh"
 #include "models/ops/selective_scan/selective_scan_launch.cuh"
 
 namespace mdqn::ops::cuda::detail {
