@@ -103,7 +103,7 @@ FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count);
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream);
 
 /// Whether the backward (its checkpoint pass and gradient pass) computes decays with ex2_poly instead
-/// of the SFU's exp2f (selective_scan_kernel.cuh, scan_decay); MDQN_SCAN_BWD_DECAY=poly|sfu overrides it.
+/// of the SFU's exp2f (selective_scan_device.cuh, scan_decay); MDQN_SCAN_BWD_DECAY=poly|sfu overrides it.
 constexpr bool kBwdPolyDecay = false;
 bool bwd_poly_decay();
 
