@@ -8,6 +8,7 @@
 
 #include "models/ops/selective_scan.h"
 #include "models/ops/selective_scan/selective_scan_cpu.h"
+#include "models/ops/selective_scan/selective_scan_env.h"
 #include "models/ops/selective_scan/selective_scan_ref.h"
 #include "tests/models/scan_test_inputs.h"
 #include "tests/models/tensor_checks.h"
@@ -310,4 +311,22 @@ TEST_CASE("selective_scan: bad inputs raise errors naming the argument and the s
     in.delta = torch::empty({2, 4, 10}, torch::TensorOptions().device(torch::kMeta));
     CHECK_THAT(error_of(call(in)), Contains("'delta'") && Contains("device") && Contains("meta"));
   }
+}
+
+TEST_CASE("selective_scan: the CUDA launchers' word-valued overrides read unset, listed and bad values",
+          "[models][selective_scan]") {
+  using mdqn::ops::cuda::env_choice;
+  const char* name = "MDQN_SCAN_TEST_CHOICE";
+  unsetenv(name);
+  CHECK(env_choice(name, {"seq", "chunked", "rows"}) == -1);
+  setenv(name, "", 1);
+  CHECK(env_choice(name, {"seq", "chunked", "rows"}) == -1);
+  setenv(name, "rows", 1);
+  CHECK(env_choice(name, {"seq", "chunked", "rows"}) == 2);
+  setenv(name, "chunky", 1);
+  CHECK_THROWS_WITH(env_choice(name, {"seq", "chunked", "rows"}),
+                    "MDQN_SCAN_TEST_CHOICE: expected seq, chunked or rows, got 'chunky'");
+  setenv(name, "1x", 1);
+  CHECK_THROWS_WITH(env_choice(name, {"0", "1"}), "MDQN_SCAN_TEST_CHOICE: expected 0 or 1, got '1x'");
+  unsetenv(name);
 }

@@ -4,10 +4,10 @@
 // (once kRowsFwdByDefault is on), else the time-parallel chunked kernel of selective_scan_chunked.cuh.
 // This file makes the choice; selective_scan_fwd_launch.cuh launches it.
 #include <cstdlib>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 
+#include "models/ops/selective_scan/selective_scan_env.h"
 #include "models/ops/selective_scan/selective_scan_fwd_launch.cuh"
 
 namespace mdqn::ops::cuda {
@@ -17,11 +17,11 @@ FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count) {
   // MDQN_SCAN_FWD=seq|chunked|rows forces a kernel: the benchmark's kernel comparisons and the tests
   // that run every kernel at every length use it. Read per call (a getenv is far below a launch).
   // An unknown value is an error (as MDQN_SCAN_ISA's), not a silent fall back to the default.
-  if (const char* f = std::getenv("MDQN_SCAN_FWD"); f && *f) {
-    if (std::strcmp(f, "chunked") == 0) return FwdKernel::kChunked;
-    if (std::strcmp(f, "rows") == 0) return FwdKernel::kRows;
-    if (std::strcmp(f, "seq") == 0) return FwdKernel::kSequential;
-    throw std::runtime_error(std::string("MDQN_SCAN_FWD: expected seq, chunked or rows, got '") + f + "'");
+  switch (env_choice("MDQN_SCAN_FWD", {"seq", "chunked", "rows"})) {
+    case 0: return FwdKernel::kSequential;
+    case 1: return FwdKernel::kChunked;
+    case 2: return FwdKernel::kRows;
+    default: break;
   }
   if (p.seqlen < kChunkedFwdMinLen) return FwdKernel::kSequential;
   const bool wide = p.batch * p.dim >= kRowsFwdMinRowsPerSm * sm_count;
@@ -73,10 +73,8 @@ ChunkedVariantInfo chunked_variant_info(int v) {
 }
 
 bool rows_fwd_poly() {
-  const char* v = std::getenv("MDQN_SCAN_RW_POLY");
-  if (!v || !*v) return kRowsFwdPoly;
-  if ((*v == '0' || *v == '1') && !v[1]) return *v == '1';
-  throw std::runtime_error(std::string("MDQN_SCAN_RW_POLY: expected 0 or 1, got '") + v + "'");
+  const int c = env_choice("MDQN_SCAN_RW_POLY", {"0", "1"});
+  return c < 0 ? kRowsFwdPoly : c == 1;
 }
 
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream) {
