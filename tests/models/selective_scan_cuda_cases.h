@@ -59,10 +59,21 @@ inline std::vector<torch::Tensor> leaves(const std::vector<torch::Tensor>& in, t
   return out;
 }
 
+// Copies of `in` on the GPU (same dtype, no grad); absent inputs stay absent.
+inline std::vector<torch::Tensor> on_cuda(const std::vector<torch::Tensor>& in) {
+  std::vector<torch::Tensor> x;
+  for (const auto& t : in) x.push_back(t.defined() ? t.to(torch::kCUDA) : t);
+  return x;
+}
+
+// The op on the 8 inputs u, delta, A, B, C, D, z, delta_bias (the last three may be undefined).
+inline torch::Tensor scan(const std::vector<torch::Tensor>& x, bool softplus) {
+  return mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), softplus);
+}
+
 // Output and the gradients of the 8 inputs (undefined where the input is absent) for upstream g.
 inline std::vector<torch::Tensor> run(const std::vector<torch::Tensor>& x, const torch::Tensor& g, bool softplus) {
-  torch::Tensor out =
-      mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), softplus);
+  torch::Tensor out = scan(x, softplus);
   out.backward(g);
   std::vector<torch::Tensor> r = {out.detach()};
   for (const auto& t : x) r.push_back(t.defined() ? t.grad() : torch::Tensor());

@@ -195,13 +195,13 @@ TEST_CASE("selective_scan cuda emulated: the backward matches the CPU op's gradi
     Inputs ref = with_grad(in, torch::kFloat64);
     run_fused(ref, c.softplus).backward(dout.to(torch::kFloat64));
     const std::vector<torch::Tensor> want = grads(ref);
+    // du, ddelta, dA, dB, dC, dD, dz, ddelta_bias: the [cuda] cases' tolerances
+    const char* names[] = {"du", "ddelta", "dA", "dB", "dC", "dD", "dz", "ddelta_bias"};
+    const double rt[] = {1.2e-3, 3e-3, 1e-3, 6e-4, 6e-4, 1e-3, 1e-3, 1e-3};
+    const double at[] = {4e-3, 2e-2, 5e-3, 2e-3, 2e-3, 1e-3, 1e-3, 1e-3};
     for (bool poly : {false, true}) {  // decays from exp2f (here std::exp2f) or from ex2_poly
       INFO("poly decay " << poly);
       const std::vector<torch::Tensor> got = run_emulated_bwd(in, dout, c.softplus, poly);
-      // du, ddelta, dA, dB, dC, dD, dz, ddelta_bias: the [cuda] cases' tolerances
-      const char* names[] = {"du", "ddelta", "dA", "dB", "dC", "dD", "dz", "ddelta_bias"};
-      const double rt[] = {1.2e-3, 3e-3, 1e-3, 6e-4, 6e-4, 1e-3, 1e-3, 1e-3};
-      const double at[] = {4e-3, 2e-2, 5e-3, 2e-3, 2e-3, 1e-3, 1e-3, 1e-3};
       for (size_t i = 0; i < 8; ++i) {
         INFO(names[i]);
         REQUIRE(want[i].defined() == got[i].defined());

@@ -130,12 +130,9 @@ TEST_CASE("selective_scan cuda: the chunked, rows and sequential forwards agree 
   // at this size would be slow, so the two CUDA kernels are compared with each other.
   const Shape s{4, 256, 4096, 16, 1};
   const auto in = make_inputs(s, 1200);
-  std::vector<torch::Tensor> x;
-  for (const auto& t : in) x.push_back(t.defined() ? t.to(torch::kCUDA) : t);
+  const std::vector<torch::Tensor> x = on_cuda(in);
   torch::NoGradGuard no_grad;
-  const auto call = [&] {
-    return mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), true).cpu();
-  };
+  const auto call = [&] { return scan(x, true).cpu(); };
   torch::Tensor seq;
   {
     const ForceFwdKernel f("seq");

@@ -134,11 +134,8 @@ TEST_CASE("selective_scan cuda: CPU/CUDA mixes and float64 on CUDA raise errors 
   if (!have_cuda()) return;
   const Shape s;
   const auto in = make_inputs(s, 800);
-  std::vector<torch::Tensor> x;
-  for (const auto& t : in) x.push_back(t.defined() ? t.to(torch::kCUDA) : t);
-  auto call = [](const std::vector<torch::Tensor>& v) {
-    return mdqn::ops::selective_scan(v[0], v[1], v[2], v[3], v[4], opt(v[5]), opt(v[6]), opt(v[7]), true);
-  };
+  const std::vector<torch::Tensor> x = on_cuda(in);
+  auto call = [](const std::vector<torch::Tensor>& v) { return scan(v, true); };
   for (int i : {1, 2, 3, 4, 5, 6, 7}) {
     const char* names[] = {"u", "delta", "A", "B", "C", "D", "z", "delta_bias"};
     auto mixed = x;
@@ -156,12 +153,10 @@ TEST_CASE("selective_scan cuda: the no-grad forward equals the autograd forward"
   if (!have_cuda()) return;
   const Shape s{16, 64, 200, 16, 1};
   const auto in = make_inputs(s, 900);
-  std::vector<torch::Tensor> x;
-  for (const auto& t : in) x.push_back(t.defined() ? t.to(torch::kCUDA) : t);
   torch::Tensor plain;
   {
     torch::NoGradGuard no_grad;
-    plain = mdqn::ops::selective_scan(x[0], x[1], x[2], x[3], x[4], opt(x[5]), opt(x[6]), opt(x[7]), true);
+    plain = scan(on_cuda(in), true);
   }
   const auto graded = run(leaves(in, torch::kCUDA, torch::kFloat32), torch::ones({s.Bsz, s.Dm, s.L}).cuda(), true);
   CHECK(torch::equal(plain, graded[0]));
