@@ -23,7 +23,8 @@ template <int TL, int WARPS, int CHAN, int MINB, int ITEMS = 8, bool ZEARLY = tr
           bool PF = false, bool ZL1 = false>
 struct CkCfg {
   static constexpr int kTL = TL, kWarps = WARPS, kChan = CHAN, kMinBlocks = MINB, kItems = ITEMS, kStates = NS;
-  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS, kPrefetch = PF, kZL1 = ZL1 && !ZEARLY;
+  static constexpr bool kZEarly = ZEARLY, kTwoPass = TWOPASS, kPrefetch = PF, kZL1 = ZL1;
+  static_assert(!(ZL1 && ZEARLY), "ZL1 prefetches a z that is loaded late; with ZEARLY it is already in registers");
   // 3-4 blocks per SM need most of the SM's memory as shared: the launcher asks for that carveout.
   static constexpr bool kMaxShared = MINB > 2;
   static constexpr int kThreads = 32 * WARPS;
