@@ -22,6 +22,15 @@ void pack_tile(const T* src, int64_t n_stride, int64_t l_stride, int64_t L, int6
     for (int64_t n = 0; n < N; ++n) dst[t * N + n] = src[n * n_stride + t * l_stride];
 }
 
+// B and C of batch b, group g into their (L, N) tiles Bt and Ct.
+template <typename T>
+void pack_bc_tiles(const SelectiveScanParams& p, int64_t b, int64_t g, int64_t L, int64_t N, T* Bt, T* Ct) {
+  pack_tile(static_cast<const T*>(p.B_ptr) + b * p.B_batch_stride + g * p.B_group_stride, p.B_n_stride,
+            p.B_l_stride, L, N, Bt);
+  pack_tile(static_cast<const T*>(p.C_ptr) + b * p.C_batch_stride + g * p.C_group_stride, p.C_n_stride,
+            p.C_l_stride, L, N, Ct);
+}
+
 template <typename T>
 struct RowInputs {
   const T* u;

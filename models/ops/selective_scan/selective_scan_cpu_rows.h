@@ -1,5 +1,5 @@
 // Register-resident row kernels of the fused CPU scan for float32 with N a multiple of 8 (N <= 64),
-// included by selective_scan_cpu_kernel.h inside its per-ISA namespace. One (batch, channel) row
+// included by selective_scan_cpu_fwd_task.h inside its per-ISA namespace. One (batch, channel) row
 // keeps its N states, and in the backward its N adjoints and dA sums, in NV = N / 8 eight-lane
 // vectors for the whole sequence, instead of re-loading them from memory on every step. The
 // generic loops spent most of their time on spills and 4-iteration loop overhead at N = 32 (perf).

@@ -1,0 +1,113 @@
+// Forward of the fused CPU selective scan for one (batch, B/C group): the generic N-lane recurrence
+// and the choice of the register-resident row kernels. Compiled once per instruction set, inside the
+// per-ISA namespace (internal linkage), as selective_scan_cpu_kernel.h explains.
+#pragma once
+#ifndef MDQN_SCAN_ISA
+#error "define MDQN_SCAN_ISA before including selective_scan_cpu_fwd_task.h"
+#endif
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <type_traits>
+#include <vector>
+
+#include "models/ops/selective_scan/selective_scan_cpu_inputs.h"
+#include "models/ops/selective_scan/selective_scan_cpu_math.h"
+#include "models/ops/selective_scan/selective_scan_cpu_rows.h"
+#include "models/ops/selective_scan/selective_scan_params.h"
+
+namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace {
+
+// The register-resident row kernels (selective_scan_cpu_rows.h) take float32 rows with N = 8..64
+// in steps of 8; every other case runs the generic N-lane loops below. MDQN_SCAN_ROWS=0 forces the
+// generic loops (tests and benchmarks compare the two).
+template <typename T>
+bool use_row_kernels(int64_t N) {
+#if defined(MDQN_SCAN_HAVE_ROWS)
+  const char* env = std::getenv("MDQN_SCAN_ROWS");
+  const bool enabled = !(env && env[0] == '0' && env[1] == '\0');
+  return enabled && std::is_same_v<T, float> && N % 8 == 0 && N >= 8 && N <= 64;
+#else
+  (void)N;
+  return false;
+#endif
+}
+
+// h = exp(dt A) h + dt u B; hc = h C. Also stores the decays and states when `a` / `hs` are given.
+template <typename T>
+inline void scan_lanes(const T* __restrict Ad, const T* __restrict Bn, const T* __restrict Cn, T dt, T dtu,
+                       T* __restrict h, T* __restrict hc, int64_t N) {
+  for (int64_t n = 0; n < N; ++n) {
+    h[n] = exp_lane(dt * Ad[n]) * h[n] + dtu * Bn[n];
+    hc[n] = h[n] * Cn[n];
+  }
+}
+template <typename T>
+inline void scan_lanes_saving(const T* __restrict Ad, const T* __restrict Bn, const T* __restrict hprev, T dt,
+                              T dtu, T* __restrict at, T* __restrict ht, int64_t N) {
+  for (int64_t n = 0; n < N; ++n) {
+    at[n] = exp_lane(dt * Ad[n]);
+    ht[n] = at[n] * hprev[n] + dtu * Bn[n];
+  }
+}
+
+template <typename T>
+void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>& scratch) {
+  const int64_t L = p.seqlen, N = p.dstate;
+  const int64_t blk = row_block(L, p.dim_per_group);
+  // Every scratch value is written before it is read, so a reused buffer needs no zero fill.
+  scratch.resize(static_cast<size_t>(2 * L * N + 3 * N + L + kRowBuffers * blk * L));
+  T* Bt = scratch.data();
+  T* Ct = Bt + L * N;
+  T* Ad = Ct + L * N;
+  T* h = Ad + N;
+  T* hc = h + N;
+  T* ys = hc + N;
+  const RowBuffers<T> rbs = carve_rows(ys + L, blk * L);
+  [[maybe_unused]] const bool rows_path = use_row_kernels<T>(N);
+  pack_bc_tiles(p, b, g, L, N, Bt, Ct);
+  const int64_t d_end = (g + 1) * p.dim_per_group;
+  for (int64_t d = g * p.dim_per_group; d < d_end; ++d) {
+    const int64_t i = (d - g * p.dim_per_group) % blk;
+    if (i == 0) prepare_rows(p, b, d, std::min(blk, d_end - d), L, false, rbs);
+    const RowBuffers<T> rb = rbs.row(i, L);
+    const RowInputs<T> r = row_inputs<T>(p, b, d);
+    T* out = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
+    T* ypre = p.ypre_ptr ? static_cast<T*>(p.ypre_ptr) + (b * p.dim + d) * L : nullptr;
+    load_A_row(p, d, Ad);
+#if defined(MDQN_SCAN_HAVE_ROWS)
+    if constexpr (std::is_same_v<T, float>) {
+      if (rows_path) {
+        rows::with_nv(N, [&](auto nv) {
+          if (p.last_only)
+            rows::scan_row<decltype(nv)::value, false, rows::kLastOutput>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr,
+                                                                          ys);
+          else
+            rows::scan_row<decltype(nv)::value, false>(Ad, Bt, Ct, rb.dt, rb.u, L, nullptr, nullptr, ys);
+        });
+        for (int64_t t = p.last_only ? L - 1 : 0; t < L; ++t) {
+          T y = ys[t] + r.D * rb.u[t];
+          if (ypre) ypre[t] = y;
+          if (r.z) y *= rb.gate[t];
+          out[p.last_only ? 0 : t * p.out_l_stride] = y;
+        }
+        continue;
+      }
+    }
+#endif
+    std::fill(h, h + N, T(0));
+    for (int64_t t = 0; t < L; ++t) {
+      scan_lanes(Ad, Bt + t * N, Ct + t * N, rb.dt[t], rb.dt[t] * rb.u[t], h, hc, N);
+      if (p.last_only && t + 1 < L) continue;
+      T y = lane_sum(hc, N) + r.D * rb.u[t];
+      if (ypre) ypre[t] = y;
+      if (r.z) y *= rb.gate[t];
+      out[p.last_only ? 0 : t * p.out_l_stride] = y;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
