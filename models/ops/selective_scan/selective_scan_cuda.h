@@ -104,7 +104,10 @@ void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream);
 
 /// Whether the backward (its checkpoint pass and gradient pass) computes decays with ex2_poly instead
 /// of the SFU's exp2f (selective_scan_device.cuh, scan_decay); MDQN_SCAN_BWD_DECAY=poly|sfu overrides it.
-constexpr bool kBwdPolyDecay = false;
+/// poly by default: on an H200 (2026-12-24, docs/performance.md) it brought the backward's errors at
+/// L = 4097 from 5-35x the CPU float32 op's down to the CPU's, for no cost at the RL shapes and 1-3%
+/// at the long ones; the SFU's biased exp2f had put seed 1340's dC over the [cuda] tolerance.
+constexpr bool kBwdPolyDecay = true;
 bool bwd_poly_decay();
 
 /// Launches the backward (checkpoint pass, gradient pass, fixed-order reductions) on `stream`.
