@@ -57,6 +57,8 @@ struct CkCfg {
 //    L1/shared pipe at 78% for 14, its busiest unit: each B/C value read from shared memory serves
 //    two channels here, half the shared wavefronts per element, for ~10% more instructions;
 // 20, 21: 14 and 17 with z asked of L1 at the chunk's start (ZL1).
+// On an H200 (2026-12-24) 16-19 were 10-60% slower than 14 (half the steps per lane: twice the
+// shuffle rounds per step) and 20 within 0.3% of it, at six shapes (docs/performance.md).
 // 14 is the default (kChunkedFwdVariant): on an H100 (2026-12-22, docs/performance.md) the fastest
 // at 4 of 6 shapes and within 1% of the fastest at the other two; 1.297 ms at (16, 2048, 4096, 16)
 // against 1.378 for 9 and 1.392 for 8.
