@@ -35,7 +35,10 @@ mdqn_set_warnings(mdqn_models)
 # The fused scan's N-lane loops only vectorise when GCC may if-convert float compares and
 # float->int conversions; this changes no result (no reassociation, unlike -ffast-math).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(ops/selective_scan/selective_scan_cpu_default.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+  # -Wno-psabi: GCC notes that the baseline copy passes 32-byte vectors differently from an AVX build
+  # even under the rows header's pragma (it takes only the flag); they cross internal functions only.
+  set_source_files_properties(ops/selective_scan/selective_scan_cpu_default.cpp
+                              PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;$<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>")
   # A second copy of the kernel for AVX2 + FMA, picked at run time (selective_scan_cpu.cpp).
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
     target_sources(mdqn_models PRIVATE ops/selective_scan/selective_scan_cpu_avx2.cpp)

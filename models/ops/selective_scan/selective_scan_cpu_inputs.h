@@ -76,7 +76,9 @@ struct RowBuffers {
 constexpr int64_t kRowBuffers = 7;
 constexpr int64_t kRowBlockElems = 4096;
 
-inline int64_t row_block(int64_t L, int64_t rows) { return std::max<int64_t>(1, std::min(rows, kRowBlockElems / std::max<int64_t>(L, 1))); }
+inline int64_t row_block(int64_t L, int64_t rows) {
+  return std::max<int64_t>(1, std::min(rows, kRowBlockElems / std::max<int64_t>(L, 1)));
+}
 
 template <typename T>
 RowBuffers<T> carve_rows(T* base, int64_t n) {

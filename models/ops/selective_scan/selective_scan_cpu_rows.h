@@ -17,9 +17,9 @@
 #include <cstring>
 #include <type_traits>
 
-// Eight-lane values cross only internal inline functions, so the baseline copy's note that their
-// ABI differs from an AVX build's is moot.
-#pragma GCC diagnostic ignored "-Wpsabi"
+// Eight-lane values cross only internal inline functions, so GCC's note on the baseline copy that
+// their ABI differs from an AVX build's is moot. GCC emits it even under a pragma; models/CMakeLists.txt
+// passes -Wno-psabi for selective_scan_cpu_default.cpp, the one baseline includer.
 
 namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
 namespace {
