@@ -96,9 +96,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
   const T* dout_b = static_cast<const T*>(p.dout_ptr) + b * p.dout_batch_stride;
   const int64_t d_end = (g + 1) * p.dim_per_group;
   for (int64_t d = g * p.dim_per_group; d < d_end; ++d) {
-    const int64_t i = (d - g * p.dim_per_group) % blk;
-    if (i == 0) prepare_rows(p, b, d, std::min(blk, d_end - d), L, true, rbs);
-    const RowBuffers<T> rb = rbs.row(i, L);
+    const RowBuffers<T> rb = block_row(p, b, g, d, L, blk, true, rbs);
     const RowInputs<T> r = row_inputs<T>(p, b, d);
     const T* dout = dout_b + d * p.dout_d_stride;
     T* du = static_cast<T*>(p.du_ptr) + b * p.du_batch_stride + d * p.du_d_stride;

@@ -70,9 +70,7 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
   pack_bc_tiles(p, b, g, L, N, Bt, Ct);
   const int64_t d_end = (g + 1) * p.dim_per_group;
   for (int64_t d = g * p.dim_per_group; d < d_end; ++d) {
-    const int64_t i = (d - g * p.dim_per_group) % blk;
-    if (i == 0) prepare_rows(p, b, d, std::min(blk, d_end - d), L, false, rbs);
-    const RowBuffers<T> rb = rbs.row(i, L);
+    const RowBuffers<T> rb = block_row(p, b, g, d, L, blk, false, rbs);
     const RowInputs<T> r = row_inputs<T>(p, b, d);
     T* out = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
     T* ypre = p.ypre_ptr ? static_cast<T*>(p.ypre_ptr) + (b * p.dim + d) * L : nullptr;

@@ -127,5 +127,15 @@ void prepare_rows(const SelectiveScanParams& p, int64_t b, int64_t d0, int64_t r
   }
 }
 
+// Channel d's row of the block buffers rbs, which hold blk channels of group g; the block is
+// prepared at its first channel. The channel loop of fwd_task and bwd_task.
+template <typename T>
+RowBuffers<T> block_row(const SelectiveScanParams& p, int64_t b, int64_t g, int64_t d, int64_t L, int64_t blk,
+                        bool backward, const RowBuffers<T>& rbs) {
+  const int64_t d0 = g * p.dim_per_group, i = (d - d0) % blk;
+  if (i == 0) prepare_rows(p, b, d, std::min(blk, d0 + p.dim_per_group - d), L, backward, rbs);
+  return rbs.row(i, L);
+}
+
 }  // namespace
 }  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
