@@ -36,7 +36,7 @@ mdqn_set_warnings(mdqn_models)
 # float->int conversions; this changes no result (no reassociation, unlike -ffast-math).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # -Wno-psabi: GCC notes that the baseline copy passes 32-byte vectors differently from an AVX build
-  # even under the rows header's pragma (it takes only the flag); they cross internal functions only.
+  # (a #pragma does not silence it, only the flag); they cross internal functions only.
   set_source_files_properties(ops/selective_scan/selective_scan_cpu_default.cpp
                               PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;$<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>")
   # A second copy of the kernel for AVX2 + FMA, picked at run time (selective_scan_cpu.cpp).

@@ -35,7 +35,8 @@ bool use_row_kernels(int64_t N) {
 #endif
 }
 
-// h = exp(dt A) h + dt u B; hc = h C. Also stores the decays and states when `a` / `hs` are given.
+// h = exp(dt A) h + dt u B; hc = h C. scan_lanes_saving (the backward's recompute) keeps the decay
+// at[n] and the state ht[n] of the step instead of hc.
 template <typename T>
 inline void scan_lanes(const T* __restrict Ad, const T* __restrict Bn, const T* __restrict Cn, T dt, T dtu,
                        T* __restrict h, T* __restrict hc, int64_t N) {
