@@ -6,6 +6,7 @@
 #include <functional>
 #include <vector>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -54,6 +55,7 @@ BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::f
 // calls of a half.
 struct Paired {
   double ratio, a_ms, b_ms;
+  std::vector<double> ta, tb;  // each round's time per call of a and of b
 };
 Paired paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
                     const std::function<void()>& b, int warm = 0) {
@@ -70,7 +72,18 @@ Paired paired_ratio(int rounds, int inner_a, int inner_b, const std::function<vo
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  return {median(ratios), median(ta), median(tb)};
+  return {median(ratios), median(ta), median(tb), ta, tb};
+}
+
+// " a1/b1 a2/b2 ...", three significant digits each.
+std::string round_list(const std::vector<double>& a, const std::vector<double>& b) {
+  std::string out;
+  char buf[64];
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    std::snprintf(buf, sizeof buf, " %.3g/%.3g", a[i], b[i]);
+    out += buf;
+  }
+  return out;
 }
 
 struct Inputs {
@@ -240,6 +253,10 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
           paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan), fwd_bwd(mdqn::ops::selective_scan_ref));
       const Paired pfbw = paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan),
                                        fwd_bwd(mdqn::ops::selective_scan_ref), /*warm=*/2);
+      // Diagnostic: the paired fwd+bwd ratio has come out 3-36% below the row medians' in every run
+      // since v7. Each round's two times say which side moves when the ops alternate.
+      r.notes.push_back("paired fwd+bwd rounds " + s.label() + ", ms per call, fused / reference:" +
+                        round_list(pfb.ta, pfb.tb));
       for (const auto& [what, q] : {std::pair<const char*, const Paired&>{"fwd", pf}, {"fwd+bwd", pfb},
                                     {"fwd+bwd (2 un-timed calls per half)", pfbw}}) {
         r.rows.push_back({std::string("paired rounds: fused ") + what + " " + s.label(), q.a_ms, q.a_ms, q.a_ms, "ms", reps});
