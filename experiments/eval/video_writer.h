@@ -28,7 +28,8 @@ class VideoWriter {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  int width_, height_;
+  // Read only by the OpenCV build's write(); the build without OpenCV only stores them.
+  [[maybe_unused]] int width_, height_;
   int64_t frames_ = 0;
 };
 
