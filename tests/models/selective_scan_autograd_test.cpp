@@ -121,3 +121,23 @@ TEST_CASE("selective_scan autograd: a double backward (create_graph) is refused 
     CHECK(gu[0].defined());
   }
 }
+
+TEST_CASE("selective_scan autograd: the backward's gradients become the leaves' .grad without a copy",
+          "[models][selective_scan][cuda]") {
+  // AccumulateGrad takes a gradient as the leaf's .grad only when nothing else holds it and its
+  // strides match the leaf's; otherwise it clones it (a kernel and an allocation per input, host time
+  // that would dominate at RL sizes). With contiguous inputs every gradient comes from the backward's
+  // one GradPool allocation, so stolen gradients all share that storage; cloned ones would not.
+  for (const torch::Device dev : devices()) {
+    INFO("device " << dev);
+    Inputs in = with_grad(inputs_on(dev), torch::kFloat32);
+    for (const torch::Tensor* t : {&in.u, &in.delta, &in.z}) REQUIRE(t->is_contiguous());
+    run_fused(in, true).backward(torch::ones({in.u.sizes()}, in.u.options()));
+    for (const torch::Tensor* t : {&in.delta, &in.A, &in.B, &in.C, &in.D, &in.z, &in.bias}) {
+      REQUIRE(t->grad().defined());
+      CHECK(t->grad().sizes() == t->sizes());
+      CHECK(t->grad().strides() == t->strides());
+      CHECK(t->grad().is_alias_of(in.u.grad()));
+    }
+  }
+}
