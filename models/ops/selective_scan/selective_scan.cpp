@@ -151,12 +151,18 @@ void check_cuda_dtype(const torch::Tensor& u) {
 }
 #endif
 
+// What is left after the CUDA dispatch: the CPU kernels, or an error naming the device.
+void check_cpu_device(const torch::Tensor& u) {
+  TORCH_CHECK(u.device().is_cpu(), "selective_scan: no kernel for device ", u.device(),
+              " in this build (the CUDA kernels need a build against a LibTorch with CUDA, MDQN_WITH_CUDA_OPS; "
+              "README, Build); move the inputs to the CPU");
+}
+
 void run_fwd(const SelectiveScanParams& p, const torch::Tensor& u) {
 #ifdef MDQN_HAS_CUDA_OPS
   if (u.is_cuda()) return check_cuda_dtype(u), cuda::selective_scan_fwd(p, u.get_device());
 #endif
-  TORCH_CHECK(u.device().is_cpu(), "selective_scan: no kernel for device ", u.device(),
-              " in this build (CUDA kernels: issue 8); move the inputs to the CPU");
+  check_cpu_device(u);
   if (u.scalar_type() == torch::kFloat64)
     cpu::selective_scan_fwd<double>(p);
   else
@@ -167,8 +173,7 @@ void run_bwd(const SelectiveScanBwdParams& p, const torch::Tensor& u) {
 #ifdef MDQN_HAS_CUDA_OPS
   if (u.is_cuda()) return check_cuda_dtype(u), cuda::selective_scan_bwd(p, u.get_device());
 #endif
-  TORCH_CHECK(u.device().is_cpu(), "selective_scan: no kernel for device ", u.device(),
-              " in this build (CUDA kernels: issue 8); move the inputs to the CPU");
+  check_cpu_device(u);
   if (u.scalar_type() == torch::kFloat64)
     cpu::selective_scan_bwd<double>(p);
   else
