@@ -253,8 +253,9 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
           paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan), fwd_bwd(mdqn::ops::selective_scan_ref));
       const Paired pfbw = paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan),
                                        fwd_bwd(mdqn::ops::selective_scan_ref), /*warm=*/2);
-      // Diagnostic: the paired fwd+bwd ratio has come out 3-36% below the row medians' in every run
-      // since v7. Each round's two times say which side moves when the ops alternate.
+      // Diagnostic: at (64,256,8,32) the paired fwd+bwd ratio has come out 2-36% below the row
+      // medians' in every run since v7. Each round's two times say which side moves when the ops
+      // alternate.
       r.notes.push_back("paired fwd+bwd rounds " + s.label() + ", ms per call, fused / reference:" +
                         round_list(pfb.ta, pfb.tb));
       for (const auto& [what, q] : {std::pair<const char*, const Paired&>{"fwd", pf}, {"fwd+bwd", pfb},
