@@ -133,6 +133,8 @@ TEST_CASE("selective_scan autograd: the backward's gradients become the leaves' 
     Inputs in = with_grad(inputs_on(dev), torch::kFloat32);
     for (const torch::Tensor* t : {&in.u, &in.delta, &in.z}) REQUIRE(t->is_contiguous());
     run_fused(in, true).backward(torch::ones({in.u.sizes()}, in.u.options()));
+    REQUIRE(in.u.grad().defined());
+    CHECK(in.u.grad().strides() == in.u.strides());
     for (const torch::Tensor* t : {&in.delta, &in.A, &in.B, &in.C, &in.D, &in.z, &in.bias}) {
       REQUIRE(t->grad().defined());
       CHECK(t->grad().sizes() == t->sizes());
