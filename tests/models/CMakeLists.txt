@@ -6,6 +6,7 @@ mdqn_add_test_binary(mdqn_models_tests mdqn::models SOURCES
   q_network_test.cpp
   mamba_block_test.cpp
   causal_conv1d_test.cpp
+  selective_scan_timing_test.cpp
   export_test.cpp
 )
 # [cuda] cases: the CUDA kernels against the CPU op; they WARN and return on a machine without a GPU.
