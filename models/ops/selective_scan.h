@@ -32,6 +32,43 @@ torch::Tensor selective_scan_last(const torch::Tensor& u, const torch::Tensor& d
                                   const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
                                   const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus);
 
+/// P independent selective scans in one call, one per population member (P runs trained in
+/// lockstep), each with its own A, B, C, D and delta_bias: u, delta, z (P, Bsz, D, L); A (P, D, N);
+/// B, C (P, Bsz, N, L); D, delta_bias (P, D). Any strides. Returns y (P, Bsz, D, L); member p's
+/// slice is selective_scan of member p's slices, bit for bit on the CPU. Same semantics, dtype and
+/// device rules, autograd node and errors as selective_scan (errors name the population shapes).
+/// On the CPU the kernels read the members in place (a Mamba block's permuted (P, Bsz, L, D)
+/// views are not copied); A, D and delta_bias are copied when a member's rows do not follow the
+/// previous member's (they are small). On CUDA it is detail::selective_scan_population_composed.
+torch::Tensor selective_scan_population(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                                        const torch::Tensor& B, const torch::Tensor& C,
+                                        const c10::optional<torch::Tensor>& D, const c10::optional<torch::Tensor>& z,
+                                        const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus);
+
+/// The last time step of selective_scan_population: y[:, :, :, L-1] as (P, Bsz, D), bit for bit,
+/// differentiable; on the CPU it skips the other steps' outputs as selective_scan_last does.
+torch::Tensor selective_scan_population_last(const torch::Tensor& u, const torch::Tensor& delta, const torch::Tensor& A,
+                                             const torch::Tensor& B, const torch::Tensor& C,
+                                             const c10::optional<torch::Tensor>& D,
+                                             const c10::optional<torch::Tensor>& z,
+                                             const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus);
+
+namespace detail {
+
+/// The population form through the classic op, for devices whose kernels take only the classic
+/// layout (CUDA): one scan of P*D channels in P B/C groups, u, delta and z regrouped to
+/// (Bsz, P*D, L) (copies when P > 1), the result viewed back as (P, Bsz, D, L) or, with last_only,
+/// (P, Bsz, D). Inputs as selective_scan_population's, already validated. Runs on any device the
+/// classic op runs on (the tests check it on the CPU).
+torch::Tensor selective_scan_population_composed(const torch::Tensor& u, const torch::Tensor& delta,
+                                                 const torch::Tensor& A, const torch::Tensor& B, const torch::Tensor& C,
+                                                 const c10::optional<torch::Tensor>& D,
+                                                 const c10::optional<torch::Tensor>& z,
+                                                 const c10::optional<torch::Tensor>& delta_bias, bool delta_softplus,
+                                                 bool last_only);
+
+}  // namespace detail
+
 /// One line per compiled mapping of the CUDA chunked forward (channels per block, registers, spills,
 /// resident blocks per SM on the current device), for benchmark reports; empty in a build without
 /// the CUDA kernels.

@@ -2,6 +2,7 @@ mdqn_add_test_binary(mdqn_models_tests mdqn::models SOURCES
   selective_scan_test.cpp
   selective_scan_last_test.cpp
   selective_scan_autograd_test.cpp
+  selective_scan_population_test.cpp
   selective_scan_ex2_poly_test.cpp
   q_network_test.cpp
   mamba_block_test.cpp

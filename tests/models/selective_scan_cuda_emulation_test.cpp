@@ -33,6 +33,7 @@ SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool s
                                                            in.z, in.bias, softplus);
   p.out_ptr = out.data_ptr();
   p.out_batch_stride = out.stride(0), p.out_d_stride = out.stride(1), p.out_l_stride = out.stride(2);
+  p.out_group_stride = p.dim_per_group * p.out_d_stride;
   return p;
 }
 
@@ -73,6 +74,7 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   static_cast<SelectiveScanParams&>(p) = params_of(in, out, softplus);
   p.dout_ptr = dout.data_ptr();
   p.dout_batch_stride = dout.stride(0), p.dout_d_stride = dout.stride(1), p.dout_l_stride = dout.stride(2);
+  p.dout_group_stride = p.dim_per_group * p.dout_d_stride;
   const auto blank = [](at::IntArrayRef sizes) { return torch::full(sizes, std::numeric_limits<float>::quiet_NaN()); };
   torch::Tensor du = blank(in.u.sizes()), ddelta = blank(in.u.sizes()), dA = blank(in.A.sizes());
   torch::Tensor dB = blank(in.B.sizes()), dC = blank(in.C.sizes()), dD, dz, ddb;  // contiguous (Bsz, G, N, L)
@@ -80,11 +82,13 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   p.dB_ptr = dB.data_ptr(), p.dC_ptr = dC.data_ptr();
   p.du_batch_stride = du.stride(0), p.du_d_stride = du.stride(1), p.du_l_stride = du.stride(2);
   p.ddelta_batch_stride = ddelta.stride(0), p.ddelta_d_stride = ddelta.stride(1), p.ddelta_l_stride = ddelta.stride(2);
+  p.du_group_stride = p.dim_per_group * p.du_d_stride, p.ddelta_group_stride = p.dim_per_group * p.ddelta_d_stride;
   if (in.D.defined()) dD = blank(in.D.sizes()), p.dD_ptr = dD.data_ptr();
   if (in.bias.defined()) ddb = blank(in.bias.sizes()), p.ddelta_bias_ptr = ddb.data_ptr();
   if (in.z.defined()) {
     dz = blank(in.z.sizes()), p.dz_ptr = dz.data_ptr();
     p.dz_batch_stride = dz.stride(0), p.dz_d_stride = dz.stride(1), p.dz_l_stride = dz.stride(2);
+    p.dz_group_stride = p.dim_per_group * p.dz_d_stride;
   }
   const mc::ScanBwdWorkspaceSizes sizes = mc::bwd_workspace_sizes(p);
   const auto scratch = [&](int64_t n) { return blank({std::max<int64_t>(n, 1)}); };

@@ -93,15 +93,19 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
   std::fill(zeros, zeros + N, T(0));
   [[maybe_unused]] const bool rows_path = use_row_kernels<T>(N);
   pack_bc_tiles(p, b, g, L, N, Bt, Ct);
-  const T* dout_b = static_cast<const T*>(p.dout_ptr) + b * p.dout_batch_stride;
-  const int64_t d_end = (g + 1) * p.dim_per_group;
-  for (int64_t d = g * p.dim_per_group; d < d_end; ++d) {
+  // Group g's channel 0 in dout, du, ddelta, dz (channels are addressed per group, as in row_inputs).
+  const T* dout_g = static_cast<const T*>(p.dout_ptr) + b * p.dout_batch_stride + g * p.dout_group_stride;
+  T* du_g = static_cast<T*>(p.du_ptr) + b * p.du_batch_stride + g * p.du_group_stride;
+  T* ddelta_g = static_cast<T*>(p.ddelta_ptr) + b * p.ddelta_batch_stride + g * p.ddelta_group_stride;
+  T* dz_g = p.dz_ptr ? static_cast<T*>(p.dz_ptr) + b * p.dz_batch_stride + g * p.dz_group_stride : nullptr;
+  const int64_t d0 = g * p.dim_per_group, d_end = d0 + p.dim_per_group;
+  for (int64_t d = d0; d < d_end; ++d) {
     const RowBuffers<T> rb = block_row(p, b, g, d, L, blk, true, rbs);
-    const RowInputs<T> r = row_inputs<T>(p, b, d);
-    const T* dout = dout_b + d * p.dout_d_stride;
-    T* du = static_cast<T*>(p.du_ptr) + b * p.du_batch_stride + d * p.du_d_stride;
-    T* ddelta = static_cast<T*>(p.ddelta_ptr) + b * p.ddelta_batch_stride + d * p.ddelta_d_stride;
-    T* dz = p.dz_ptr ? static_cast<T*>(p.dz_ptr) + b * p.dz_batch_stride + d * p.dz_d_stride : nullptr;
+    const RowInputs<T> r = row_inputs<T>(p, b, g, d);
+    const T* dout = dout_g + (d - d0) * p.dout_d_stride;
+    T* du = du_g + (d - d0) * p.du_d_stride;
+    T* ddelta = ddelta_g + (d - d0) * p.ddelta_d_stride;
+    T* dz = dz_g ? dz_g + (d - d0) * p.dz_d_stride : nullptr;
     const int64_t du_l = p.du_l_stride, ddelta_l = p.ddelta_l_stride, dz_l = p.dz_l_stride;
     const T* ypre = p.ypre_ptr ? static_cast<const T*>(p.ypre_ptr) + (b * Dm + d) * L : nullptr;
     load_A_row(p, d, Ad);

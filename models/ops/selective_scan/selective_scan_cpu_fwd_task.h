@@ -69,11 +69,12 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
   const RowBuffers<T> rbs = carve_rows(ys + L, blk * L);
   [[maybe_unused]] const bool rows_path = use_row_kernels<T>(N);
   pack_bc_tiles(p, b, g, L, N, Bt, Ct);
-  const int64_t d_end = (g + 1) * p.dim_per_group;
-  for (int64_t d = g * p.dim_per_group; d < d_end; ++d) {
+  const int64_t d0 = g * p.dim_per_group, d_end = d0 + p.dim_per_group;
+  T* const out_g = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + g * p.out_group_stride;
+  for (int64_t d = d0; d < d_end; ++d) {
     const RowBuffers<T> rb = block_row(p, b, g, d, L, blk, false, rbs);
-    const RowInputs<T> r = row_inputs<T>(p, b, d);
-    T* out = static_cast<T*>(p.out_ptr) + b * p.out_batch_stride + d * p.out_d_stride;
+    const RowInputs<T> r = row_inputs<T>(p, b, g, d);
+    T* out = out_g + (d - d0) * p.out_d_stride;
     T* ypre = p.ypre_ptr ? static_cast<T*>(p.ypre_ptr) + (b * p.dim + d) * L : nullptr;
     load_A_row(p, d, Ad);
 #if defined(MDQN_SCAN_HAVE_ROWS)

@@ -40,12 +40,18 @@ struct RowInputs {
   T D, bias;
 };
 
+// Row (b, d) of u, delta, z, d being in group g: channels are addressed per group
+// (SelectiveScanParams), so a population's members may lie anywhere in memory. The caller passes g
+// (the tasks run per group), which saves a division per row.
 template <typename T>
-RowInputs<T> row_inputs(const SelectiveScanParams& p, int64_t b, int64_t d) {
+RowInputs<T> row_inputs(const SelectiveScanParams& p, int64_t b, int64_t g, int64_t d) {
+  const int64_t i = d - g * p.dim_per_group;
   RowInputs<T> r;
-  r.u = static_cast<const T*>(p.u_ptr) + b * p.u_batch_stride + d * p.u_d_stride;
-  r.delta = static_cast<const T*>(p.delta_ptr) + b * p.delta_batch_stride + d * p.delta_d_stride;
-  r.z = p.z_ptr ? static_cast<const T*>(p.z_ptr) + b * p.z_batch_stride + d * p.z_d_stride : nullptr;
+  r.u = static_cast<const T*>(p.u_ptr) + b * p.u_batch_stride + g * p.u_group_stride + i * p.u_d_stride;
+  r.delta =
+      static_cast<const T*>(p.delta_ptr) + b * p.delta_batch_stride + g * p.delta_group_stride + i * p.delta_d_stride;
+  r.z = p.z_ptr ? static_cast<const T*>(p.z_ptr) + b * p.z_batch_stride + g * p.z_group_stride + i * p.z_d_stride
+                : nullptr;
   r.u_l = p.u_l_stride;
   r.delta_l = p.delta_l_stride;
   r.z_l = p.z_l_stride;
@@ -86,11 +92,11 @@ RowBuffers<T> carve_rows(T* base, int64_t n) {
 }
 
 template <typename T>
-void prepare_rows(const SelectiveScanParams& p, int64_t b, int64_t d0, int64_t rows, int64_t L, bool backward,
-                  const RowBuffers<T>& rb) {
+void prepare_rows(const SelectiveScanParams& p, int64_t b, int64_t g, int64_t d0, int64_t rows, int64_t L,
+                  bool backward, const RowBuffers<T>& rb) {
   const int64_t n = rows * L;
   for (int64_t i = 0; i < rows; ++i) {
-    const RowInputs<T> r = row_inputs<T>(p, b, d0 + i);
+    const RowInputs<T> r = row_inputs<T>(p, b, g, d0 + i);
     T* __restrict u = rb.u + i * L;
     T* __restrict raw = rb.raw + i * L;
     for (int64_t t = 0; t < L; ++t) {
@@ -133,7 +139,7 @@ template <typename T>
 RowBuffers<T> block_row(const SelectiveScanParams& p, int64_t b, int64_t g, int64_t d, int64_t L, int64_t blk,
                         bool backward, const RowBuffers<T>& rbs) {
   const int64_t d0 = g * p.dim_per_group, i = (d - d0) % blk;
-  if (i == 0) prepare_rows(p, b, d, std::min(blk, d0 + p.dim_per_group - d), L, backward, rbs);
+  if (i == 0) prepare_rows(p, b, g, d, std::min(blk, d0 + p.dim_per_group - d), L, backward, rbs);
   return rbs.row(i, L);
 }
 

@@ -10,8 +10,35 @@
 #include <stdexcept>
 
 namespace mdqn::ops::cuda {
+namespace {
+
+// The kernels address channel d of u, delta, z, out (and the backward's dout, du, ddelta, dz) as
+// d * X_d_stride: one (batch, dim, seqlen) layout, whose group stride is dim_per_group * X_d_stride.
+// A population's per-member layout never reaches them (selective_scan_population composes through
+// the classic op on CUDA).
+bool one_layout(const SelectiveScanParams& p, int64_t group_stride, int64_t d_stride) {
+  return group_stride == p.dim_per_group * d_stride;
+}
+
+void check_layout(const SelectiveScanParams& p) {
+  TORCH_INTERNAL_ASSERT(
+      one_layout(p, p.u_group_stride, p.u_d_stride) && one_layout(p, p.delta_group_stride, p.delta_d_stride) &&
+          one_layout(p, p.z_group_stride, p.z_d_stride) && one_layout(p, p.out_group_stride, p.out_d_stride),
+      "selective_scan: the CUDA kernels need group strides of dim_per_group channel strides");
+}
+
+void check_layout(const SelectiveScanBwdParams& p) {
+  check_layout(static_cast<const SelectiveScanParams&>(p));
+  TORCH_INTERNAL_ASSERT(
+      one_layout(p, p.dout_group_stride, p.dout_d_stride) && one_layout(p, p.du_group_stride, p.du_d_stride) &&
+          one_layout(p, p.ddelta_group_stride, p.ddelta_d_stride) && one_layout(p, p.dz_group_stride, p.dz_d_stride),
+      "selective_scan: the CUDA backward needs group strides of dim_per_group channel strides");
+}
+
+}  // namespace
 
 void selective_scan_fwd(const SelectiveScanParams& p, int device) {
+  check_layout(p);
   const c10::cuda::CUDAGuard guard(static_cast<c10::DeviceIndex>(device));
   try {
     launch_fwd_f32(p, at::cuda::getCurrentCUDAStream().stream());
@@ -21,6 +48,7 @@ void selective_scan_fwd(const SelectiveScanParams& p, int device) {
 }
 
 void selective_scan_bwd(const SelectiveScanBwdParams& p, int device) {
+  check_layout(p);
   const c10::cuda::CUDAGuard guard(static_cast<c10::DeviceIndex>(device));
   const ScanBwdWorkspaceSizes sizes = bwd_workspace_sizes(p);
   // One allocation for all scratch buffers (fewer allocator calls per step at RL sizes); each part

@@ -2,6 +2,8 @@
 // GradPool: the selective-scan backward's gradients carved from one allocation (selective_scan.cpp).
 #include <torch/torch.h>
 
+#include <utility>
+
 namespace mdqn::ops::detail {
 
 // The backward's contiguous gradients, carved one after another from one allocation, each part
@@ -9,13 +11,17 @@ namespace mdqn::ops::detail {
 // GPU machines (bench floor row), and there are up to eight. Parts are added first, then allocated.
 class GradPool {
  public:
-  int add(c10::IntArrayRef sizes) {  // part index
-    TORCH_INTERNAL_ASSERT(n_ < kMaxParts && sizes.size() <= 4);
+  // A contiguous part of these sizes; with swap_leading its first two dimensions are then exchanged
+  // (a population's dB: the kernels write (Bsz, P, N, L), the gradient is (P, Bsz, N, L)), as a
+  // permute would, without the view op. Returns the part's index.
+  int add(c10::IntArrayRef sizes, bool swap_leading = false) {
+    TORCH_INTERNAL_ASSERT(n_ < kMaxParts && sizes.size() <= 4 && (!swap_leading || sizes.size() >= 2));
     Part& q = parts_[n_];
     q.dim = sizes.size();
     int64_t n = 1;
     for (int64_t i = static_cast<int64_t>(q.dim) - 1; i >= 0; --i)
       q.sizes[i] = sizes[i], q.strides[i] = n, n *= sizes[i];
+    if (swap_leading) std::swap(q.sizes[0], q.sizes[1]), std::swap(q.strides[0], q.strides[1]);
     q.offset = total_;
     total_ += (n + 3) / 4 * 4;
     return n_++;

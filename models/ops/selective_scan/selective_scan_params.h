@@ -8,14 +8,18 @@ namespace mdqn::ops {
 /// Forward inputs and output. Strides are in elements and 64-bit (mamba-ssm#880 overflowed 32-bit ones).
 /// Shape legend: u, delta, z, out (batch, dim, seqlen); A (dim, dstate); B, C (batch, ngroups, dstate,
 /// seqlen); D, delta_bias (dim). Absent optional inputs have a null pointer.
+/// Channels of u, delta, z, out (and of the backward's dout, du, ddelta, dz) are addressed per B/C
+/// group: channel d is at (d / dim_per_group) * X_group_stride + (d % dim_per_group) * X_d_stride.
+/// One (batch, dim, seqlen) tensor has X_group_stride = dim_per_group * X_d_stride, the only layout
+/// the CUDA kernels take; a population of P runs, one group per member, puts its member stride there.
 struct SelectiveScanParams {
   int64_t batch = 0, dim = 0, seqlen = 0, dstate = 0, ngroups = 1;
   int64_t dim_per_group = 0;  ///< dim / ngroups; channel d reads B/C group d / dim_per_group
 
-  int64_t u_batch_stride = 0, u_d_stride = 0, u_l_stride = 0;
-  int64_t delta_batch_stride = 0, delta_d_stride = 0, delta_l_stride = 0;
-  int64_t z_batch_stride = 0, z_d_stride = 0, z_l_stride = 0;
-  int64_t out_batch_stride = 0, out_d_stride = 0, out_l_stride = 0;
+  int64_t u_batch_stride = 0, u_group_stride = 0, u_d_stride = 0, u_l_stride = 0;
+  int64_t delta_batch_stride = 0, delta_group_stride = 0, delta_d_stride = 0, delta_l_stride = 0;
+  int64_t z_batch_stride = 0, z_group_stride = 0, z_d_stride = 0, z_l_stride = 0;
+  int64_t out_batch_stride = 0, out_group_stride = 0, out_d_stride = 0, out_l_stride = 0;
   int64_t A_d_stride = 0, A_n_stride = 0;
   int64_t B_batch_stride = 0, B_group_stride = 0, B_n_stride = 0, B_l_stride = 0;
   int64_t C_batch_stride = 0, C_group_stride = 0, C_n_stride = 0, C_l_stride = 0;
@@ -47,13 +51,13 @@ struct SelectiveScanParams {
 /// B/C grads as (batch, ngroups, dstate, seqlen)); dD / ddelta_bias / dz are null when the matching
 /// input is absent.
 struct SelectiveScanBwdParams : SelectiveScanParams {
-  int64_t dout_batch_stride = 0, dout_d_stride = 0, dout_l_stride = 0;
+  int64_t dout_batch_stride = 0, dout_group_stride = 0, dout_d_stride = 0, dout_l_stride = 0;
   /// Element strides of du, ddelta, dz (batch, dim, seqlen). The CPU kernels honour any strides (the
   /// op gives these gradients their inputs' memory layout there); the CUDA kernels require the
   /// contiguous (batch, dim, seqlen) layout, which the op allocates for CUDA inputs.
-  int64_t du_batch_stride = 0, du_d_stride = 0, du_l_stride = 0;
-  int64_t ddelta_batch_stride = 0, ddelta_d_stride = 0, ddelta_l_stride = 0;
-  int64_t dz_batch_stride = 0, dz_d_stride = 0, dz_l_stride = 0;
+  int64_t du_batch_stride = 0, du_group_stride = 0, du_d_stride = 0, du_l_stride = 0;
+  int64_t ddelta_batch_stride = 0, ddelta_group_stride = 0, ddelta_d_stride = 0, ddelta_l_stride = 0;
+  int64_t dz_batch_stride = 0, dz_group_stride = 0, dz_d_stride = 0, dz_l_stride = 0;
   const void* dout_ptr = nullptr;
   void* du_ptr = nullptr;
   void* ddelta_ptr = nullptr;
