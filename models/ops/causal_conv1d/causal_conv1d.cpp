@@ -6,7 +6,8 @@
 
 #include <ATen/Parallel.h>
 
-#include <vector>
+#include <algorithm>
+#include <memory>
 
 namespace mdqn::ops {
 namespace {
@@ -52,6 +53,8 @@ void conv_fwd(const Dims& d, const T* xp, const T* w, const T* bias, T* op) {
 template <typename T>
 void conv_bwd_row(const Dims& d, const T* xr, const T* wm, const T* gr, T* dxr, T* __restrict dwr, T* __restrict dbr) {
   const int64_t L = d.L, C = d.C, K = d.K;
+  std::fill(dwr, dwr + K * C, T(0));
+  std::fill(dbr, dbr + C, T(0));
   for (int64_t t = 0; t < L; ++t) {
     T* __restrict dx = dxr + t * C;
     for (int64_t c = 0; c < C; ++c) dx[c] = T(0);
@@ -79,27 +82,30 @@ void conv_bwd_row(const Dims& d, const T* xr, const T* wm, const T* gr, T* dxr, 
 template <typename T>
 void conv_bwd(const Dims& d, const T* xp, const T* w, const T* g, T* dxp, T* dw, T* db) {
   const int64_t B = d.B, L = d.L, C = d.C, KC = d.K * d.C, rows = d.P * B;
-  // Per-(member, batch) partial sums of dw and db, reduced over each member's batch rows in a fixed
-  // order below (no atomics).
-  std::vector<T> pw(static_cast<size_t>(rows * KC), T(0)), pb(static_cast<size_t>(rows * C), T(0));
+  // Per-(member, batch) partial sums of dw and db, each zeroed by its own row task (in parallel, while
+  // in cache) and reduced over its member's batch rows in a fixed order below (no atomics).
+  const std::unique_ptr<T[]> pw(new T[rows * KC]), pb(new T[rows * C]);
   at::parallel_for(0, rows, 1, [&](int64_t r0, int64_t r1) {
     for (int64_t r = r0; r < r1; ++r) {
       const int64_t m = r / B, b = r % B;
-      conv_bwd_row(d, xp + m * d.xp + b * d.xb, w + m * KC, g + r * L * C, dxp + r * L * C, pw.data() + r * KC,
-                   pb.data() + r * C);
+      conv_bwd_row(d, xp + m * d.xp + b * d.xb, w + m * KC, g + r * L * C, dxp + r * L * C, pw.get() + r * KC,
+                   pb.get() + r * C);
     }
   });
-  for (int64_t m = 0; m < d.P; ++m) {
-    T* dwm = dw + m * KC;
-    T* dbm = db + m * C;
-    for (int64_t i = 0; i < KC; ++i) dwm[i] = T(0);
-    for (int64_t c = 0; c < C; ++c) dbm[c] = T(0);
-    for (int64_t b = 0; b < B; ++b) {
-      const int64_t r = m * B + b;
-      for (int64_t i = 0; i < KC; ++i) dwm[i] += pw[r * KC + i];
-      for (int64_t c = 0; c < C; ++c) dbm[c] += pb[r * C + c];
+  at::parallel_for(0, d.P, 1, [&](int64_t m0, int64_t m1) {
+    for (int64_t m = m0; m < m1; ++m) {
+      T* __restrict dwm = dw + m * KC;
+      T* __restrict dbm = db + m * C;
+      std::fill(dwm, dwm + KC, T(0));
+      std::fill(dbm, dbm + C, T(0));
+      for (int64_t r = m * B; r < (m + 1) * B; ++r) {
+        const T* __restrict pwr = pw.get() + r * KC;
+        const T* __restrict pbr = pb.get() + r * C;
+        for (int64_t i = 0; i < KC; ++i) dwm[i] += pwr[i];
+        for (int64_t c = 0; c < C; ++c) dbm[c] += pbr[c];
+      }
     }
-  }
+  });
 }
 
 // Channel stride 1 is what the kernels index; other layouts are copied once.

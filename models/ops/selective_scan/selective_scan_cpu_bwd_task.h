@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "models/ops/selective_scan/selective_scan_cpu_fwd_task.h"  // scan_lanes_saving, use_row_kernels
@@ -17,9 +18,11 @@ namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
 namespace {
 
 // Per-(batch, channel) partial sums of the gradients that are reduced over the batch afterwards.
+// Not filled: each (batch, channel) row's task writes its entries before the reduction reads them
+// (a population's dA partials are tens of MB, and a fill was a serial pass over them).
 template <typename T>
 struct Partials {
-  std::vector<T> dA, dD, dbias;  // (Bsz, D, N), (Bsz, D), (Bsz, D)
+  std::unique_ptr<T[]> dA, dD, dbias;  // (Bsz, D, N), (Bsz, D), (Bsz, D)
 };
 
 // One reverse step over the N lanes: lam = a[t+1] lam + dy C (anext null at t = L-1), then the
@@ -123,7 +126,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
         auto y_pre = [&](int64_t t) { return p.last_only ? ys[t] + r.D * rb.u[t] : ypre[t]; };
         for (int64_t t = 0; t < L; ++t) gate_backward_step(p, r, rb, dout, t, y_pre, dz, dz_l, dys);
         rows::with_nv(N, [&](auto nv) {
-          float* dA_row = part.dA.data() + (b * Dm + d) * N;
+          float* dA_row = part.dA.get() + (b * Dm + d) * N;
           if (p.last_only)
             rows::bwd_reverse_row<decltype(nv)::value, true>(Ad, Bt, Ct, a, hs, rb.dt, rb.u, dys, L, dBt, dCt, s1s,
                                                              s2s, dA_row);
@@ -176,7 +179,7 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
       ddelta[t * ddelta_l] = ddt;
       dbias += ddt;
     }
-    std::copy(dAacc, dAacc + N, part.dA.data() + (b * Dm + d) * N);
+    std::copy(dAacc, dAacc + N, part.dA.get() + (b * Dm + d) * N);
     part.dD[b * Dm + d] = dD;
     part.dbias[b * Dm + d] = dbias;
   }
