@@ -5,9 +5,11 @@ add_library(mdqn_models
   encoder.cpp
   export/policy_export.cpp
   export/torchscript_source.cpp
+  lstm.cpp
   mamba_block.cpp
   mamba_encoder.cpp
   q_head.cpp
+  population_layers.cpp
   q_network.cpp
   transformer_encoder.cpp
   ops/causal_conv1d/causal_conv1d.cpp

@@ -18,8 +18,9 @@ int64_t conv_out(int64_t in, int64_t kernel, int64_t stride) { return (in - kern
 
 }  // namespace
 
-InputEmbeddingImpl::InputEmbeddingImpl(const EmbeddingConfig& cfg, std::vector<int64_t> obs_shape, int64_t d_model)
-    : kind_(cfg.kind), obs_shape_(std::move(obs_shape)), d_model_(d_model) {
+InputEmbeddingImpl::InputEmbeddingImpl(const EmbeddingConfig& cfg, std::vector<int64_t> obs_shape, int64_t d_model,
+                                       int64_t members)
+    : kind_(cfg.kind), obs_shape_(std::move(obs_shape)), d_model_(d_model), members_(members) {
   if (obs_shape_.empty())
     throw std::invalid_argument("InputEmbedding: obs_shape must have at least one dimension, got ()");
   for (int64_t s : obs_shape_)
@@ -30,11 +31,11 @@ InputEmbeddingImpl::InputEmbeddingImpl(const EmbeddingConfig& cfg, std::vector<i
     int64_t in = std::accumulate(obs_shape_.begin(), obs_shape_.end(), int64_t{1}, std::multiplies<int64_t>());
     for (int64_t h : cfg.hidden) {
       if (h < 1) throw std::invalid_argument("InputEmbedding: embedding.hidden must be >= 1, got " + std::to_string(h));
-      net_->push_back(torch::nn::Linear(in, h));
+      net_->push_back(PopLinear(members, in, h));
       net_->push_back(torch::nn::ReLU());
       in = h;
     }
-    net_->push_back(torch::nn::Linear(in, d_model));
+    net_->push_back(PopLinear(members, in, d_model));
     net_->push_back(torch::nn::ReLU());
   } else if (kind_ == "nature_cnn") {
     if (obs_shape_.size() != 2 && obs_shape_.size() != 3)
@@ -47,14 +48,11 @@ InputEmbeddingImpl::InputEmbeddingImpl(const EmbeddingConfig& cfg, std::vector<i
     if (H < 36 || W < 36 || h3 < 1 || w3 < 1)
       throw std::invalid_argument("InputEmbedding: nature_cnn needs frames of at least 36x36, got " +
                                   shape_str(obs_shape_));
-    net_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, 32, 8).stride(4)));
-    net_->push_back(torch::nn::ReLU());
-    net_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 64, 4).stride(2)));
-    net_->push_back(torch::nn::ReLU());
-    net_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(64, 64, 3).stride(1)));
-    net_->push_back(torch::nn::ReLU());
+    convs_ = {PopConv2d(members, channels, 32, 8, 4), PopConv2d(members, 32, 64, 4, 2), PopConv2d(members, 64, 64, 3, 1)};
+    proj_ = PopLinear(members, 64 * h3 * w3, d_model);  // 3136 features for 84x84
+    for (const PopConv2d& conv : convs_) net_->push_back(conv), net_->push_back(torch::nn::ReLU());
     net_->push_back(torch::nn::Flatten());
-    net_->push_back(torch::nn::Linear(64 * h3 * w3, d_model));  // 3136 features for 84x84
+    net_->push_back(proj_);
     net_->push_back(torch::nn::ReLU());
   } else {
     throw std::invalid_argument("InputEmbedding: embedding.kind must be mlp or nature_cnn, got '" + kind_ + "'");
@@ -64,16 +62,16 @@ InputEmbeddingImpl::InputEmbeddingImpl(const EmbeddingConfig& cfg, std::vector<i
 
 torch::Tensor InputEmbeddingImpl::forward(const torch::Tensor& x) {
   const int64_t obs_dims = static_cast<int64_t>(obs_shape_.size());
-  TORCH_CHECK(x.dim() == obs_dims + 2, "InputEmbedding: input must have shape (B, T, ", shape_str(obs_shape_).substr(1),
+  TORCH_CHECK(x.dim() == obs_dims + 3 && x.size(0) == members_ && x.sizes().slice(3) == c10::IntArrayRef(obs_shape_),
+              "InputEmbedding: input must have shape (P = ", members_, ", B, T, ", shape_str(obs_shape_).substr(1),
               ", got ", x.sizes());
-  TORCH_CHECK(x.sizes().slice(2) == c10::IntArrayRef(obs_shape_), "InputEmbedding: input must have shape (B, T, ",
-              shape_str(obs_shape_).substr(1), ", got ", x.sizes());
-  const int64_t B = x.size(0), T = x.size(1);
-  if (kind_ == "mlp") return net_->forward(x.reshape({B, T, -1}).to(torch::kFloat32));
-  // Each frame goes through the CNN on its own: fold time into the batch.
-  torch::Tensor frames = x.reshape({B * T, obs_dims == 3 ? obs_shape_[0] : 1, obs_shape_[obs_dims - 2], obs_shape_.back()});
-  frames = frames.to(torch::kFloat32) * (1.0 / 255.0);
-  return net_->forward(frames).view({B, T, d_model_});
+  const int64_t P = members_, B = x.size(1), T = x.size(2);
+  if (kind_ == "mlp") return net_->forward(x.reshape({P, B, T, -1}).to(torch::kFloat32));
+  // Each frame goes through the CNN on its own: time folds into the batch.
+  const int64_t C = obs_dims == 3 ? obs_shape_[0] : 1, H = obs_shape_[obs_dims - 2], W = obs_shape_.back();
+  torch::Tensor frames = x.reshape({P, B * T, C, H, W}).to(torch::kFloat32) * (1.0 / 255.0);
+  for (PopConv2d& conv : convs_) frames = torch::relu(conv->forward(frames));
+  return torch::relu(proj_->forward(frames.flatten(2))).view({P, B, T, d_model_});
 }
 
 }  // namespace mdqn::models

@@ -1,4 +1,4 @@
-// Mamba encoder over the embedded sequence (spec §1.6).
+// Mamba encoder over the embedded sequence.
 #include "models/mamba_encoder.h"
 
 #include <cmath>
@@ -7,20 +7,21 @@
 
 namespace mdqn::models {
 
-MambaEncoderImpl::MambaEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length)
-    : EncoderImpl(cfg, std::move(obs_shape), sequence_length) {
+MambaEncoderImpl::MambaEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length,
+                                   int64_t members)
+    : EncoderImpl(cfg, std::move(obs_shape), sequence_length, members) {
   const int64_t n = cfg.mamba.n_layers;
   if (n < 1) throw std::invalid_argument("MambaEncoder: mamba.n_layers must be >= 1, got " + std::to_string(n));
   for (int64_t i = 0; i < n; ++i) {
-    blocks_.push_back(register_module("block" + std::to_string(i), MambaBlock(cfg.d_model, cfg.mamba)));
+    blocks_.push_back(register_module("block" + std::to_string(i), MambaBlock(cfg.d_model, cfg.mamba, members)));
     if (n > 1) {
-      norms_.push_back(register_module("norm" + std::to_string(i), RMSNorm(cfg.d_model)));
+      norms_.push_back(register_module("norm" + std::to_string(i), RMSNorm(members, cfg.d_model)));
       // GPT-2-style residual rescaling of the backbone init (idempotent, default Linear init first).
       torch::NoGradGuard no_grad;
       blocks_.back()->out_proj->weight.div_(std::sqrt(static_cast<double>(n)));
     }
   }
-  if (n > 1) norm_f_ = register_module("norm_f", RMSNorm(cfg.d_model));
+  if (n > 1) norm_f_ = register_module("norm_f", RMSNorm(members, cfg.d_model));
 }
 
 torch::Tensor MambaEncoderImpl::encode(const torch::Tensor& emb) {
@@ -33,11 +34,11 @@ torch::Tensor MambaEncoderImpl::encode(const torch::Tensor& emb) {
     x = emb;
     for (size_t i = 0; i + 1 < blocks_.size(); ++i) x = x + blocks_[i]->forward(norms_[i]->forward(x));
     const size_t k = blocks_.size() - 1;
-    x = x.narrow(1, x.size(1) - 1, 1) + blocks_[k]->forward(norms_[k]->forward(x), /*last_only=*/true);
+    x = x.narrow(2, x.size(2) - 1, 1) + blocks_[k]->forward(norms_[k]->forward(x), /*last_only=*/true);
     // RMSNorm is per token, so normalising only the last step gives the same latent.
-    return norm_f_->forward(x.select(1, x.size(1) - 1));
+    return norm_f_->forward(x.select(2, x.size(2) - 1));
   }
-  return x.select(1, x.size(1) - 1);
+  return x.select(2, x.size(2) - 1);
 }
 
 }  // namespace mdqn::models

@@ -8,11 +8,12 @@
 namespace mdqn::models {
 
 /// n_layers = 1: one bare block, the authors' shape (C.5 of pong-and-dqn-conventions.md).
-/// n_layers > 1: pre-norm residual blocks x += block(RMSNorm(x)) and a final RMSNorm (spec §1.5),
-/// with out_proj rescaled by 1/sqrt(n_layers) (spec §2).
+/// n_layers > 1: pre-norm residual blocks x += block(RMSNorm(x)) and a final RMSNorm (mamba-ssm's MixerModel),
+/// with out_proj rescaled by 1/sqrt(n_layers) (GPT-2-style residual scaling, as mamba-ssm).
 class MambaEncoderImpl : public EncoderImpl {
  public:
-  MambaEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length);
+  MambaEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length,
+                   int64_t members);
   const std::vector<MambaBlock>& blocks() const { return blocks_; }
 
  protected:

@@ -10,10 +10,12 @@ namespace mdqn::models {
 
 /// hidden = {} gives one Linear(in -> num_actions) (the paper's highway / LunarLander head).
 /// Dueling: Q = V + A - mean_a A, each stream Linear/ReLU over `hidden` then a final Linear.
+/// Holds `members` stacked copies (population_layers.h).
 class QHeadImpl : public torch::nn::Module {
  public:
-  QHeadImpl(int64_t in_features, const std::vector<int64_t>& hidden, int64_t num_actions, bool dueling);
-  /// latent (B, in_features) -> Q (B, num_actions)
+  QHeadImpl(int64_t in_features, const std::vector<int64_t>& hidden, int64_t num_actions, bool dueling,
+            int64_t members = 1);
+  /// latent (P, B, in_features) -> Q (P, B, num_actions)
   torch::Tensor forward(const torch::Tensor& latent);
 
  private:

@@ -6,16 +6,17 @@
 #include <vector>
 
 #include "models/encoder.h"
+#include "models/population_layers.h"
 
 namespace mdqn::models {
 
-/// Causal multi-head self-attention on (B, T, d_model); position t attends to positions <= t.
-/// last_only: only the last position's output, (B, 1, d_model) (its query sees every key, so no mask).
+/// Causal multi-head self-attention on (P, B, T, d_model); position t attends to positions <= t.
+/// last_only: only the last position's output, (P, B, 1, d_model) (its query sees every key, so no mask).
 class CausalSelfAttentionImpl : public torch::nn::Module {
  public:
-  CausalSelfAttentionImpl(int64_t d_model, int64_t n_heads);
+  CausalSelfAttentionImpl(int64_t members, int64_t d_model, int64_t n_heads);
   torch::Tensor forward(const torch::Tensor& x, bool last_only = false);
-  torch::nn::Linear qkv{nullptr}, out{nullptr};
+  PopLinear qkv{nullptr}, out{nullptr};
 
  private:
   int64_t n_heads_;
@@ -24,17 +25,17 @@ TORCH_MODULE(CausalSelfAttention);
 
 /// One DTQN layer. Post-LN: x = LN1(x + ReLU(attn(x))); x = LN2(x + ReLU(ffn(x))).
 /// Pre-LN ("identity map reordering"): x += ReLU(attn(LN1(x))); x += ReLU(ffn(LN2(x))).
-/// last_only: the last position only, (B, 1, d_model). The encoder's last layer uses it since the Q
+/// last_only: the last position only, (P, B, 1, d_model). The encoder's last layer uses it since the Q
 /// head reads one position: the FFN, output projection and norms then run on 1 of T tokens.
 class TransformerLayerImpl : public torch::nn::Module {
  public:
-  TransformerLayerImpl(int64_t d_model, const TransformerConfig& cfg);
+  TransformerLayerImpl(int64_t members, int64_t d_model, const TransformerConfig& cfg);
   torch::Tensor forward(const torch::Tensor& x, bool last_only = false);
 
  private:
   bool pre_ln_;
   CausalSelfAttention attn_{nullptr};
-  torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
+  PopLayerNorm ln1_{nullptr}, ln2_{nullptr};
   torch::nn::Sequential ffn_{nullptr};
   torch::nn::Dropout dropout_{nullptr};
 };
@@ -44,13 +45,14 @@ TORCH_MODULE(TransformerLayer);
 /// 0.02) linear weights, zero biases, LayerNorm weight 1, positional table zeros.
 class TransformerEncoderImpl : public EncoderImpl {
  public:
-  TransformerEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length);
+  TransformerEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length,
+                         int64_t members);
 
  protected:
   torch::Tensor encode(const torch::Tensor& emb) override;
 
  private:
-  torch::Tensor pos_emb_;  // (sequence_length, d_model)
+  torch::Tensor pos_emb_;  // (P, sequence_length, d_model)
   std::vector<TransformerLayer> layers_;
 };
 

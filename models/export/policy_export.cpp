@@ -50,12 +50,10 @@ struct EvalScope {
 torch::jit::Module build_policy_module(const QNetworkImpl& net) {
   const PolicySource src = policy_source(net);
   torch::jit::Module module("MdqnPolicy");
-  const auto params = net.named_parameters(true);
-  const auto buffers = net.named_buffers(true);
+  const auto tensors = single_run_tensors(net);
   torch::NoGradGuard no_grad;
   for (const auto& [script, native] : src.parameters) {
-    const torch::Tensor* t = params.find(native);
-    if (!t) t = buffers.find(native);
+    const torch::Tensor* t = tensors.find(native);
     // policy_source only names tensors it found, so this is an internal inconsistency.
     TORCH_INTERNAL_ASSERT(t != nullptr, "policy export: lost parameter ", native);
     module.register_parameter(script, t->detach().to(torch::kCPU).clone(), /*is_buffer=*/false);

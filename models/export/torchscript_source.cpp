@@ -22,7 +22,7 @@ std::string num(double x) {
 
 class ScriptWriter {
  public:
-  explicit ScriptWriter(const QNetworkImpl& net) : params_(net.named_parameters(true)), buffers_(net.named_buffers(true)) {}
+  explicit ScriptWriter(const QNetworkImpl& net) : tensors_(single_run_tensors(net)) {}
 
   void line(int indent, const std::string& text) { code_ << std::string(4 * indent, ' ') << text << "\n"; }
 
@@ -43,16 +43,13 @@ class ScriptWriter {
   PolicySource finish() { return {code_.str(), std::move(used_)}; }
 
  private:
-  const torch::Tensor* find(const std::string& native) const {
-    if (const torch::Tensor* t = params_.find(native)) return t;
-    return buffers_.find(native);
-  }
+  const torch::Tensor* find(const std::string& native) const { return tensors_.find(native); }
   std::string ref(const std::string& native) {
     used_[script_name(native)] = native;
     return "self." + script_name(native);
   }
 
-  torch::OrderedDict<std::string, torch::Tensor> params_, buffers_;
+  torch::OrderedDict<std::string, torch::Tensor> tensors_;
   std::ostringstream code_;
   std::map<std::string, std::string> used_;
 };
@@ -252,6 +249,26 @@ void emit_forward(ScriptWriter& w, const QNetworkImpl& net) {
 }
 
 }  // namespace
+
+torch::OrderedDict<std::string, torch::Tensor> single_run_tensors(const QNetworkImpl& net) {
+  if (net.members() != 1)
+    throw std::invalid_argument("policy export: the network holds " + std::to_string(net.members()) +
+                                " population members; export one of them (models::extract_member)");
+  torch::OrderedDict<std::string, torch::Tensor> out;
+  auto add = [&](const torch::OrderedDict<std::string, torch::Tensor>& items) {
+    for (const auto& item : items) {
+      torch::Tensor t = item.value().select(0, 0);
+      const std::string& k = item.key();
+      const std::string conv = "conv1d.weight";
+      if (t.dim() == 2 && k.size() >= conv.size() && k.compare(k.size() - conv.size(), conv.size(), conv) == 0)
+        t = t.unsqueeze(1);
+      out.insert(k, t);
+    }
+  };
+  add(net.named_parameters(true));
+  add(net.named_buffers(true));
+  return out;
+}
 
 std::string script_name(const std::string& native_name) {
   std::string out;

@@ -17,6 +17,12 @@ struct PolicySource {
   std::map<std::string, std::string> parameters;
 };
 
+/// The parameters and buffers of a one-member network (native name -> tensor) in the layouts of an
+/// ordinary single network, as the script's stock ops take them: the member axis dropped, and the
+/// Mamba block's depthwise conv weight (C, K) as torch.conv1d's (C, 1, K). Throws
+/// std::invalid_argument for a network of several members (export one with extract_member).
+torch::OrderedDict<std::string, torch::Tensor> single_run_tensors(const QNetworkImpl& net);
+
 /// Script attribute name of a native parameter or buffer name: dots become double underscores.
 std::string script_name(const std::string& native_name);
 

@@ -52,10 +52,10 @@ TEST_CASE("MambaBlock: initialisation follows mamba-ssm", "[models][mamba_block]
   MambaBlock block(128, cfg);
   auto params = block->named_parameters();
   const torch::Tensor A_log = params["A_log"];
-  CHECK(A_log.sizes() == torch::IntArrayRef({256, 32}));
-  const torch::Tensor expected = torch::log(torch::arange(1, 33, torch::kFloat32)).expand({256, 32});
+  CHECK(A_log.sizes() == torch::IntArrayRef({1, 256, 32}));  // (members, d_inner, d_state)
+  const torch::Tensor expected = torch::log(torch::arange(1, 33, torch::kFloat32)).expand({1, 256, 32});
   CHECK(mdqn::testing::mismatch(A_log, expected, 0, 1e-6) == "");
-  CHECK(torch::equal(params["D"], torch::ones({256})));
+  CHECK(torch::equal(params["D"], torch::ones({1, 256})));
   // softplus(dt bias) is log-uniform in [dt_min, dt_max): its log is uniform over that range.
   const torch::Tensor dt = torch::softplus(params["dt_proj.bias"].to(torch::kFloat64));
   CHECK(dt.min().item<double>() >= 0.001 * (1 - 1e-5));
@@ -104,7 +104,7 @@ TEST_CASE("MambaEncoder: multi-layer pre-norm stack gives (B, d_model) and resca
   cfg.mamba.d_state = 8;
   cfg.mamba.n_layers = 3;
   torch::manual_seed(5);
-  mdqn::models::MambaEncoderImpl enc(cfg, {6}, 5);
+  mdqn::models::MambaEncoderImpl enc(cfg, {6}, 5, /*members=*/1);
   CHECK(enc.forward(torch::randn({4, 5, 6})).sizes() == torch::IntArrayRef({4, 32}));
   CHECK(enc.blocks().size() == 3);
   // Linear default bound 1/sqrt(fan_in = 64), divided by sqrt(3).
