@@ -10,11 +10,16 @@ add_library(mdqn_core
   config_yaml_replay.cpp
   experiment_config.cpp
   checkpoint.cpp
+  cuda_graph.cpp
+  evaluation.cpp
   file_tree.cpp
   flat_optimizer.cpp
   graphed_update.cpp
   learner.cpp
+  greedy_actor.cpp
   logging.cpp
+  population_checkpoint.cpp
+  population_config.cpp
   progress.cpp
   run_files.cpp
   sequence_window.cpp

@@ -101,4 +101,30 @@ void write(Level level, const std::string& component, const std::string& message
   lg->log(to_spd(level), "[{}] {}", component, message);
 }
 
+struct RunLog::Impl {
+  std::shared_ptr<spdlog::sinks::sink> file;
+  std::shared_ptr<spdlog::logger> file_logger;
+  std::string tag;
+};
+
+RunLog::RunLog(const std::string& path, std::string tag) : impl_(std::make_unique<Impl>()) {
+  impl_->file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, /*truncate=*/false);
+  impl_->file->set_level(spdlog::level::debug);
+  impl_->file->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
+  impl_->file_logger = std::make_shared<spdlog::logger>("mdqn-run", impl_->file);
+  impl_->file_logger->set_level(spdlog::level::trace);
+  impl_->file_logger->flush_on(spdlog::level::warn);
+  impl_->tag = std::move(tag);
+}
+
+RunLog::~RunLog() { flush(); }
+
+void RunLog::flush() { impl_->file_logger->flush(); }
+
+void RunLog::write(Level level, const std::string& component, const std::string& message) {
+  impl_->file_logger->log(to_spd(level), "[{}] {}", component, message);
+  // The console goes through the process's logger (its level, and any file sink it has).
+  log::write(level, component, impl_->tag.empty() ? message : impl_->tag + ": " + message);
+}
+
 }  // namespace mdqn::core::log

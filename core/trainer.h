@@ -1,10 +1,14 @@
 #pragma once
-// One training run (`mdqn train`): actor loop, FSSR learner, evaluation, metrics, checkpoint/resume,
-// summary.json. Reads in cleanrl's execution order; helpers live in learner/checkpoint/run_files.
+// Training runs (`mdqn train`): actor loop, FSSR learner, evaluation, metrics, checkpoint/resume,
+// summary.json. A population trains several runs of one sweep in lockstep in one process
+// (docs/population.md); a single run is a population of one, through the same code. Reads in
+// cleanrl's execution order; helpers live in learner/checkpoint/run_files.
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/agent_config.h"
+#include "core/evaluation.h"
 #include "core/run_files.h"
 #include "models/q_network.h"
 
@@ -22,21 +26,45 @@ struct TrainOptions {
   std::function<void(int64_t step, const std::vector<float>& window)> on_act;
 };
 
-/// Runs the experiment into `run_dir` (created; config.yaml, metrics.csv, train.log, checkpoint/,
-/// and finally summary.json written atomically). Returns the summary. If summary.json already
-/// exists the run is complete and is not repeated: its summary is read back instead.
+/// One run of a population: its resolved config and its run directory.
+struct PopulationRun {
+  ExperimentConfig config;
+  std::string dir;
+};
+
+/// The hooks of TrainOptions with the member index (the run's position in the population).
+struct PopulationOptions {
+  bool resume = true;
+  bool show_progress = true;
+  std::function<void(int64_t member, const EpisodeRow&)> on_episode;
+  /// The population networks (every member on the leading axis of each parameter).
+  std::function<void(models::QNetwork& online, models::QNetwork& target, int64_t update)> before_update;
+  std::function<void(int64_t member, int64_t step, const std::vector<float>& window)> on_act;
+  /// Called after every env step of the population with the step count (benchmarks time with it).
+  std::function<void(int64_t step)> on_step;
+};
+
+/// What became of one run of a population.
+struct PopulationResult {
+  RunSummary summary;       ///< when it finished (or had finished before: `skipped`)
+  bool finished = false;
+  bool skipped = false;     ///< summary.json existed: the run was complete and not repeated
+  std::string error;        ///< why it stopped early (a non-finite update); empty otherwise
+};
+
+/// Trains the runs as one population (their configs must be compatible: core/population_config.h)
+/// into their run directories, exactly as each would be written by a single `mdqn train`:
+/// config.yaml, metrics.csv, train.log, checkpoint/ while running, then model.pt and summary.json
+/// (written atomically). Runs whose summary.json exists are complete and skipped; interrupted ones
+/// resume from their common checkpoint. A run that hits a non-finite update stops alone, with the
+/// reason in its train.log and its result; the others go on. Other errors (bad config, unreadable
+/// checkpoint, full disk) throw.
+std::vector<PopulationResult> train_population(const std::vector<PopulationRun>& runs,
+                                               const PopulationOptions& options = {});
+
+/// Runs the experiment into `run_dir`: a population of one. Returns the summary. If summary.json
+/// already exists the run is complete and is not repeated (the returned summary has only env set).
+/// A non-finite update throws std::runtime_error naming the quantity, the step and the update.
 RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const TrainOptions& options = {});
-
-/// Greedy evaluation: mean return of `episodes` episodes of the network's argmax policy on a fresh
-/// env instance (seeds derived from `seed`, disjoint from training seeds).
-double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t episodes, uint64_t seed,
-                const torch::Device& device);
-
-/// Same with any policy of the sequence window (T * obs floats, oldest first) -> action.
-double evaluate_policy(const ExperimentConfig& cfg, const std::function<int64_t(const std::vector<float>&)>& policy,
-                       int64_t episodes, uint64_t seed);
-
-/// Seed of episode `k` of a run with base seed `seed` (splitmix64 mixing; `stream` separates train/eval).
-uint64_t episode_seed(uint64_t seed, uint64_t stream, uint64_t k);
 
 }  // namespace mdqn::core

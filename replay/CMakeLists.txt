@@ -1,7 +1,9 @@
 # mdqn_replay: observation storage, sum tree, samplers, buffer. Index logic is plain C++; LibTorch
 # only for the batches handed to the learner.
 add_library(mdqn_replay
+  batch_blocks.cpp
   binary_io.cpp
+  population_batch.cpp
   replay_buffer.cpp
   sampler.cpp
   sequence_store.cpp

@@ -165,62 +165,43 @@ void ReplayBuffer::add_frame(int64_t action, double reward, const std::vector<ui
 int64_t ReplayBuffer::size() const { return sampler_->size(); }
 
 Batch ReplayBuffer::assemble(const int64_t* slots, const float* weights, int64_t n, const torch::Device& device) const {
-  // Three allocations per batch (not six): s_t and s_{t+k} share one block, the float columns another.
-  std::vector<int64_t> shape = {2, n, sequence_length_};
-  shape.insert(shape.end(), obs_shape_.begin(), obs_shape_.end());
-  const bool pin = device.is_cuda();
-  // Reuse the previous batch's blocks when nobody holds them any more: a fresh multi-megabyte
-  // allocation per batch costs page faults and kernel zeroing comparable to the copies themselves.
-  auto block = [&](torch::Tensor& cache, torch::IntArrayRef sizes, torch::ScalarType dtype) {
-    // Both counts: `actions` is handed out as the cached tensor itself, the others as views of it.
-    const bool free = cache.defined() && cache.use_count() == 1 && cache.storage().use_count() == 1;
-    if (!free || cache.sizes() != sizes || cache.is_pinned() != pin)
-      cache = torch::empty(sizes, torch::TensorOptions().dtype(dtype).pinned_memory(pin));
-    return cache;
-  };
-  const torch::Tensor pair = block(pair_cache_, shape, uint8_ ? torch::kUInt8 : torch::kFloat32);
-  const torch::Tensor columns = block(columns_cache_, {3, n}, torch::kFloat32);
   Batch b;
-  b.obs = pair[0];
-  b.next_obs = pair[1];
-  b.actions = block(actions_cache_, {n}, torch::kInt64);
-  b.rewards = columns[0];
-  b.bootstrap = columns[1];
-  b.weights = columns[2];
-  const int64_t seq_bytes = sequence_length_ * obs_elems_ * elem_bytes_;
-  auto* obs = static_cast<uint8_t*>(b.obs.data_ptr());
-  auto* next = static_cast<uint8_t*>(b.next_obs.data_ptr());
-  auto* act = b.actions.data_ptr<int64_t>();
-  auto* rew = b.rewards.data_ptr<float>();
-  auto* boot = b.bootstrap.data_ptr<float>();
-  auto* w = b.weights.data_ptr<float>();
-  b.indices.assign(slots, slots + n);
-  for (int64_t i = 0; i < n; ++i) {
-    const SequenceStore::Row row = store_.write_row(slots[i], obs + i * seq_bytes, next + i * seq_bytes);
-    act[i] = row.action;
-    rew[i] = row.ret;
-    boot[i] = row.bootstrap;
-    w[i] = weights ? weights[i] : 1.f;
-  }
-  if (device.is_cuda()) {
-    const torch::Tensor pair_dev = pair.to(device, /*non_blocking=*/true);
-    const torch::Tensor columns_dev = columns.to(device, /*non_blocking=*/true);
-    b.obs = pair_dev[0];
-    b.next_obs = pair_dev[1];
-    b.rewards = columns_dev[0];
-    b.bootstrap = columns_dev[1];
-    b.weights = columns_dev[2];
-    b.actions = b.actions.to(device, /*non_blocking=*/true);
-  }
+  blocks_.host_batch({n}, sequence_length_, obs_shape_, uint8_ ? torch::kUInt8 : torch::kFloat32, device.is_cuda(), b);
+  b.indices.resize(static_cast<size_t>(n));
+  write_rows(slots, weights, n, host_slice(b, 0));
+  if (device.is_cuda()) blocks_.to_device(device, b);
   return b;
 }
 
-Batch ReplayBuffer::sample(int64_t batch_size, double beta, const torch::Device& device) {
+void ReplayBuffer::write_rows(const int64_t* slots, const float* weights, int64_t n, const BatchSlice& out) const {
+  const int64_t seq_bytes = sequence_length_ * obs_elems_ * elem_bytes_;
+  for (int64_t i = 0; i < n; ++i) {
+    const SequenceStore::Row row = store_.write_row(slots[i], out.obs + i * seq_bytes, out.next_obs + i * seq_bytes);
+    out.actions[i] = row.action;
+    out.rewards[i] = row.ret;
+    out.bootstrap[i] = row.bootstrap;
+    out.weights[i] = weights ? weights[i] : 1.f;
+    out.indices[i] = slots[i];
+  }
+}
+
+void ReplayBuffer::check_sample(int64_t batch_size, double beta) const {
   if (batch_size < 1) bad("sample: batch_size", ">= 1", std::to_string(batch_size));
   if (batch_size > size())
     bad("sample: batch_size", "<= the number of sampleable transitions (" + std::to_string(size()) + ")",
         std::to_string(batch_size));
   if (!(beta >= 0.0 && beta <= 1.0)) bad("sample: beta", "in [0, 1]", std::to_string(beta));
+}
+
+void ReplayBuffer::sample_into(int64_t batch_size, double beta, const BatchSlice& out) {
+  check_sample(batch_size, beta);
+  // The slots and weights are drawn straight into the slice, which the rows then read back.
+  sampler_->sample(batch_size, beta, rng_, out.indices, out.weights);
+  write_rows(out.indices, out.weights, batch_size, out);
+}
+
+Batch ReplayBuffer::sample(int64_t batch_size, double beta, const torch::Device& device) {
+  check_sample(batch_size, beta);
   std::vector<int64_t> slots(static_cast<size_t>(batch_size));
   weight_scratch_.resize(static_cast<size_t>(batch_size));
   sampler_->sample(batch_size, beta, rng_, slots.data(), weight_scratch_.data());
@@ -312,10 +293,7 @@ std::vector<std::pair<std::string, size_t>> ReplayBuffer::resident_parts() const
   parts.emplace_back("scratch (uint8 conversion, weights)",
                      convert_.capacity() + weight_scratch_.capacity() * sizeof(float));
   // The batch blocks kept for reuse are the buffer's memory too (sized by the batch, not by N).
-  size_t blocks = 0;
-  for (const torch::Tensor* t : {&pair_cache_, &columns_cache_, &actions_cache_})
-    if (t->defined()) blocks += t->storage().nbytes();
-  parts.emplace_back("batch blocks kept for reuse", blocks);
+  parts.emplace_back("batch blocks kept for reuse", blocks_.bytes());
   return parts;
 }
 
@@ -323,6 +301,19 @@ size_t ReplayBuffer::resident_bytes() const {
   size_t total = 0;
   for (const auto& part : resident_parts()) total += part.second;
   return total;
+}
+
+BatchSlice host_slice(Batch& b, int64_t row0) {
+  const int64_t row_bytes = b.obs.numel() / std::max<int64_t>(b.actions.numel(), 1) * b.obs.element_size();
+  BatchSlice s;
+  s.obs = static_cast<uint8_t*>(b.obs.data_ptr()) + row0 * row_bytes;
+  s.next_obs = static_cast<uint8_t*>(b.next_obs.data_ptr()) + row0 * row_bytes;
+  s.actions = b.actions.data_ptr<int64_t>() + row0;
+  s.rewards = b.rewards.data_ptr<float>() + row0;
+  s.bootstrap = b.bootstrap.data_ptr<float>() + row0;
+  s.weights = b.weights.data_ptr<float>() + row0;
+  s.indices = b.indices.data() + row0;
+  return s;
 }
 
 double annealed_beta(double beta0, int64_t step, int64_t total_steps) {
@@ -336,17 +327,19 @@ size_t naive_sequence_bytes(int64_t capacity, int64_t obs_bytes, int64_t sequenc
 }
 
 Batch random_batch(int64_t B, int64_t T, const std::vector<int64_t>& obs_shape, int64_t num_actions,
-                   torch::Device device) {
+                   torch::Device device, int64_t members) {
   const auto o = torch::TensorOptions().device(device);
-  std::vector<int64_t> sh{B, T};
+  std::vector<int64_t> rows = members > 0 ? std::vector<int64_t>{members, B} : std::vector<int64_t>{B};
+  std::vector<int64_t> sh = rows;
+  sh.push_back(T);
   sh.insert(sh.end(), obs_shape.begin(), obs_shape.end());
   Batch b;
   b.obs = torch::randn(sh, o);
   b.next_obs = torch::randn(sh, o);
-  b.actions = torch::randint(0, num_actions, {B}, o.dtype(torch::kInt64));
-  b.rewards = torch::rand({B}, o);
-  b.bootstrap = torch::full({B}, 0.8, o);
-  b.weights = torch::rand({B}, o) * 0.5 + 0.5;
+  b.actions = torch::randint(0, num_actions, rows, o.dtype(torch::kInt64));
+  b.rewards = torch::rand(rows, o);
+  b.bootstrap = torch::full(rows, 0.8, o);
+  b.weights = torch::rand(rows, o) * 0.5 + 0.5;
   return b;
 }
 

@@ -9,6 +9,7 @@
 
 #include <torch/torch.h>
 
+#include "replay/batch_blocks.h"
 #include "replay/replay_config.h"
 #include "replay/rng.h"
 #include "replay/sampler.h"
@@ -29,11 +30,28 @@ struct Batch {
   std::vector<int64_t> indices;  ///< slot of each row, for update_priorities
 };
 
+/// Host memory that one member's sampled rows are written into (a slice of a population batch, or a
+/// whole single batch): obs and next_obs take B * T * obs_bytes bytes each, row by row; the others B
+/// values each.
+struct BatchSlice {
+  uint8_t* obs = nullptr;
+  uint8_t* next_obs = nullptr;
+  int64_t* actions = nullptr;
+  float* rewards = nullptr;
+  float* bootstrap = nullptr;
+  float* weights = nullptr;
+  int64_t* indices = nullptr;
+};
+
+/// The rows from `row0` on of a host batch (contiguous tensors, indices sized) as a BatchSlice.
+BatchSlice host_slice(Batch& b, int64_t row0);
+
 /// A batch of B sequences of T observations of `obs_shape` with random contents (normal observations,
 /// uniform actions in [0, num_actions), rewards in [0, 1), bootstrap 0.8, IS weights in [0.5, 1)) on
 /// `device`, from torch's generator; no indices. For timing and testing a learner without an env.
+/// With members = P > 0 the batch is a population batch: every tensor gets a leading (P) axis.
 Batch random_batch(int64_t B, int64_t T, const std::vector<int64_t>& obs_shape, int64_t num_actions,
-                   torch::Device device);
+                   torch::Device device, int64_t members = 0);
 
 /// Stores an episode stream and samples sequences from it.
 ///
@@ -76,6 +94,11 @@ class ReplayBuffer {
   /// [1, size()], beta in [0, 1]. On a CUDA device, rows are assembled in pinned host memory and
   /// copied asynchronously.
   Batch sample(int64_t batch_size, double beta, const torch::Device& device = torch::kCPU);
+  /// sample()'s draws written into caller-provided host memory (the population batch assembles its
+  /// members' slices this way, in parallel: each buffer draws from its own generator).
+  void sample_into(int64_t batch_size, double beta, const BatchSlice& out);
+  /// Bytes of one stored observation (4 per element for float32 storage, 1 for uint8).
+  int64_t obs_bytes() const { return obs_elems_ * elem_bytes_; }
   /// The batch of the given slots (weights 1), e.g. to inspect stored sequences.
   Batch gather(const std::vector<int64_t>& indices, const torch::Device& device = torch::kCPU) const;
 
@@ -105,6 +128,8 @@ class ReplayBuffer {
   void check_size(size_t n, const char* who) const;
   void apply(const ReadyRange& ready);
   Batch assemble(const int64_t* slots, const float* weights, int64_t n, const torch::Device& device) const;
+  void write_rows(const int64_t* slots, const float* weights, int64_t n, const BatchSlice& out) const;
+  void check_sample(int64_t batch_size, double beta) const;
   std::string fingerprint() const;
 
   ReplayConfig cfg_;
@@ -120,7 +145,7 @@ class ReplayBuffer {
   std::vector<uint8_t> convert_;  // float -> uint8 scratch, reused
   std::vector<float> weight_scratch_;
   // Batch blocks of the last assemble(), reused once the caller has dropped that batch.
-  mutable torch::Tensor pair_cache_, columns_cache_, actions_cache_;
+  mutable BatchBlocks blocks_;
 };
 
 /// beta annealed linearly from beta0 at step 0 to 1 at total_steps (then held at 1).

@@ -14,6 +14,7 @@
 #include "core/schedules.h"
 #include "core/sequence_window.h"
 #include "envs/registry.h"
+#include "replay/population_batch.h"
 #include "experiments/bench/benchmarks.h"
 #include "experiments/bench/python_reference.h"
 
@@ -127,13 +128,17 @@ std::vector<BenchReport> bench_train(const BenchOptions& o) {
     auto s = make_setup(env_id, m);
     if (&m == &kinds.front()) r.rows.push_back(actor_overhead_row(*s, repeats));
     const int64_t n = o.quick ? 10 : (m == "mamba" || m == "transformer" ? 40 : 100);
-    replay::Batch fixed = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
+    // Batches as the trainer samples them: a population batch of one member.
+    replay::PopulationBatcher batcher;
+    const std::vector<replay::ReplayBuffer*> buffers{s->buffer.get()};
+    const int64_t B = s->cfg.agent.batch_size;
+    const replay::Batch fixed = batcher.sample(buffers, B, 0.4, torch::kCPU);  // held: the batcher never reuses its blocks
     BenchRow upd = rate_row(m + ": updates/s (fixed batch)", repeats, n, [&] { s->learner->update(fixed); });
     r.rows.push_back(upd);
     r.rows.push_back(rate_row(m + ": sample+update+priorities/s", repeats, n, [&] {
-      replay::Batch b = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
+      replay::Batch b = batcher.sample(buffers, B, 0.4, torch::kCPU);
       auto u = s->learner->update(b);
-      s->buffer->update_priorities(b.indices, u.abs_td);
+      s->buffer->update_priorities(b.indices, u[0].abs_td);
     }));
     // End to end: greedy action on the window, env step, replay add, one update per step.
     const auto shape = s->env->observation_shape();
@@ -156,9 +161,9 @@ std::vector<BenchReport> bench_train(const BenchOptions& o) {
       } else {
         s->window.push(st.observation);
       }
-      replay::Batch b = s->buffer->sample(s->cfg.agent.batch_size, 0.4);
+      replay::Batch b = batcher.sample(buffers, B, 0.4, torch::kCPU);
       auto u = s->learner->update(b);
-      s->buffer->update_priorities(b.indices, u.abs_td);
+      s->buffer->update_priorities(b.indices, u[0].abs_td);
     }));
     if (o.vs_python) {
       // Rounds alternate between the two sides (the VM's speed drifts over minutes), each side's

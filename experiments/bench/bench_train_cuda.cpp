@@ -61,11 +61,11 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
     core::Learner graphed(cfg.agent, nets[2], nets[3], torch::kCUDA, /*cuda_graph=*/true);
     torch::manual_seed(1);
     std::vector<replay::Batch> batches;
-    for (int i = 0; i < 8; ++i) batches.push_back(replay::random_batch(B, T, obs_shape, A, torch::kCUDA));
+    for (int i = 0; i < 8; ++i) batches.push_back(replay::random_batch(B, T, obs_shape, A, torch::kCUDA, /*members=*/1));
     // Parity first, from the common initial weights: the same 8 updates on both.
     double loss_gap = 0;
     for (const replay::Batch& b : batches) {
-      const core::UpdateStats se = eager.update(b), sg = graphed.update(b);
+      const core::UpdateStats se = eager.update(b)[0], sg = graphed.update(b)[0];
       loss_gap = std::max(loss_gap, std::abs(se.loss - sg.loss));
     }
     const double pdiff = models::max_parameter_difference(*eager.online(), *graphed.online());

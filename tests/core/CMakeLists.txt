@@ -9,4 +9,6 @@ mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
   trainer_test.cpp
   learner_cuda_graph_test.cpp
   learner_summary_test.cpp
+  population_learner_test.cpp
+  population_trainer_test.cpp
 )

@@ -30,13 +30,18 @@ std::pair<QNetwork, QNetwork> nets(const mdqn::core::ExperimentConfig& cfg, torc
 
 // Same update on both learners; their statistics must agree.
 void update_both(Learner& eager, Learner& graphed, const mdqn::replay::Batch& b) {
-  const auto se = eager.update(b), sg = graphed.update(b);
+  const auto ve = eager.update(b), vg = graphed.update(b);
+  REQUIRE(ve.size() == vg.size());
+  for (size_t m = 0; m < ve.size(); ++m) {
+  const auto& se = ve[m];
+  const auto& sg = vg[m];
   CHECK(sg.non_finite == se.non_finite);
   CHECK(sg.loss == Approx(se.loss).epsilon(1e-6));
   CHECK(sg.grad_norm == Approx(se.grad_norm).epsilon(1e-6));
   CHECK(sg.mean_q == Approx(se.mean_q).epsilon(1e-6));
   REQUIRE(sg.abs_td.size() == se.abs_td.size());
   for (size_t i = 0; i < se.abs_td.size(); ++i) CHECK(sg.abs_td[i] == Approx(se.abs_td[i]).margin(1e-6));
+  }
 }
 
 }  // namespace
@@ -69,19 +74,19 @@ TEST_CASE("Learner cuda: the CUDA-graph update gives the eager update's paramete
     const int64_t T = cfg.agent.sequence_length;
     torch::manual_seed(3);
     for (int i = 0; i < 5; ++i)
-      update_both(eager, graphed, mdqn::replay::random_batch(64, T, kObs, kActions, torch::kCUDA));
+      update_both(eager, graphed, mdqn::replay::random_batch(64, T, kObs, kActions, torch::kCUDA, /*members=*/1));
     CHECK(graphed.graph_captures() == 1);
     CHECK(mdqn::models::max_parameter_difference(*eager.online(), *graphed.online()) <= 1e-6);
 
     // A batch of another size is captured anew.
-    update_both(eager, graphed, mdqn::replay::random_batch(32, T, kObs, kActions, torch::kCUDA));
+    update_both(eager, graphed, mdqn::replay::random_batch(32, T, kObs, kActions, torch::kCUDA, /*members=*/1));
     CHECK(graphed.graph_captures() == 2);
     // A target network whose parameters got new storage (as a checkpoint load gives) is too: the
     // graph must not keep reading the old addresses.
     eager.sync_target(), graphed.sync_target();
     for (Learner* l : {&eager, &graphed})
       for (auto& p : l->target()->parameters()) p.set_data(p.detach().clone());
-    update_both(eager, graphed, mdqn::replay::random_batch(32, T, kObs, kActions, torch::kCUDA));
+    update_both(eager, graphed, mdqn::replay::random_batch(32, T, kObs, kActions, torch::kCUDA, /*members=*/1));
     CHECK(graphed.graph_captures() == 3);
     CHECK(mdqn::models::max_parameter_difference(*eager.online(), *graphed.online()) <= 1e-6);
   }

@@ -15,14 +15,15 @@ using mdqn::core::summarize_update;
 using mdqn::core::UpdateStats;
 using mdqn::core::UpdateTensors;
 
-// A step's tensors as the learner makes them (q requires grad, like the online network's output).
-UpdateTensors random_step(int64_t batch) {
+// A step's tensors as the learner makes them for `members` members (q requires grad, like the
+// online network's output).
+UpdateTensors random_step(int64_t batch, int64_t members = 1) {
   UpdateTensors t;
-  t.q = torch::randn({batch}).requires_grad_(true);
-  t.target = torch::randn({batch});
+  t.q = torch::randn({members, batch}).requires_grad_(true);
+  t.target = torch::randn({members, batch});
   t.td = t.q - t.target;
-  t.loss = (t.td * t.td).mean();
-  t.grad_norm = torch::rand({}).mul_(3);
+  t.loss = (t.td * t.td).mean(1);
+  t.grad_norm = torch::rand({members}).mul_(3);
   return t;
 }
 
@@ -41,42 +42,51 @@ void check_same(const UpdateStats& a, const UpdateStats& b) {
 
 TEST_CASE("summarize_update: in place and one copy give the same bits", "[core][learner]") {
   torch::manual_seed(3);
-  for (int64_t batch : {1, 7, 64}) {
-    const UpdateTensors t = random_step(batch);
-    const UpdateStats a = summarize_update(t, /*one_device_copy=*/false);
-    const UpdateStats b = summarize_update(t, /*one_device_copy=*/true);
-    check_same(a, b);
-    CHECK(a.non_finite.empty());
-    CHECK(a.loss == Approx(t.loss.item<double>()));
-    CHECK(a.abs_td.size() == static_cast<size_t>(batch));
-    CHECK(a.abs_td[0] == Approx(std::abs(t.td[0].item<double>())));
-  }
+  for (int64_t members : {1, 3})
+    for (int64_t batch : {1, 7, 64}) {
+      const UpdateTensors t = random_step(batch, members);
+      const auto va = summarize_update(t, /*one_device_copy=*/false);
+      const auto vb = summarize_update(t, /*one_device_copy=*/true);
+      REQUIRE(va.size() == static_cast<size_t>(members));
+      REQUIRE(vb.size() == va.size());
+      for (int64_t m = 0; m < members; ++m) {
+        const UpdateStats& a = va[m];
+        check_same(a, vb[m]);
+        CHECK(a.non_finite.empty());
+        CHECK(a.loss == Approx(t.loss[m].item<double>()));
+        CHECK(a.grad_norm == Approx(t.grad_norm[m].item<double>()));
+        CHECK(a.abs_td.size() == static_cast<size_t>(batch));
+        CHECK(a.abs_td[0] == Approx(std::abs(t.td[m][0].item<double>())));
+      }
+    }
 }
 
-TEST_CASE("summarize_update: both name the first non-finite quantity", "[core][learner]") {
+TEST_CASE("summarize_update: both name the first non-finite quantity of the member it is in", "[core][learner]") {
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
   struct Case {
     std::string expected;
-    void (*spoil)(UpdateTensors&, float, float);
+    void (*spoil)(UpdateTensors&, float, float);  // spoils member 1 of 3
   };
   const Case cases[] = {
-      {"Q-values", [](UpdateTensors& t, float n, float) { t.q = t.q.detach().clone(); t.q[2] = n; }},
-      {"TD targets", [](UpdateTensors& t, float, float i) { t.target[5] = -i; }},
-      {"TD loss", [](UpdateTensors& t, float n, float) { t.loss = torch::full({}, n); }},
-      {"gradient norm", [](UpdateTensors& t, float, float i) { t.grad_norm = torch::full({}, i); }},
-      {"priorities", [](UpdateTensors& t, float n, float) { t.td = t.td.detach().clone(); t.td[0] = n; }},
+      {"Q-values", [](UpdateTensors& t, float n, float) { t.q = t.q.detach().clone(); t.q[1][2] = n; }},
+      {"TD targets", [](UpdateTensors& t, float, float i) { t.target[1][5] = -i; }},
+      {"TD loss", [](UpdateTensors& t, float n, float) { t.loss = t.loss.detach().clone(); t.loss[1] = n; }},
+      {"gradient norm", [](UpdateTensors& t, float, float i) { t.grad_norm[1] = i; }},
+      {"priorities", [](UpdateTensors& t, float n, float) { t.td = t.td.detach().clone(); t.td[1][0] = n; }},
       // Two at once: the earlier in the list is named.
       {"Q-values", [](UpdateTensors& t, float n, float i) {
-         t.q = t.q.detach().clone(), t.q[0] = i, t.grad_norm = torch::full({}, n);
+         t.q = t.q.detach().clone(), t.q[1][0] = i, t.grad_norm[1] = n;
        }},
   };
   torch::manual_seed(4);
   for (const Case& c : cases) {
-    UpdateTensors t = random_step(8);
+    UpdateTensors t = random_step(8, 3);
     c.spoil(t, nan, inf);
-    const UpdateStats a = summarize_update(t, false), b = summarize_update(t, true);
+    const auto a = summarize_update(t, false), b = summarize_update(t, true);
     INFO(c.expected);
-    CHECK(a.non_finite == c.expected);
-    check_same(a, b);
+    CHECK(a[1].non_finite == c.expected);
+    CHECK(a[0].non_finite.empty());
+    CHECK(a[2].non_finite.empty());
+    for (size_t m = 0; m < 3; ++m) check_same(a[m], b[m]);
   }
 }

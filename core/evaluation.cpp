@@ -1,0 +1,97 @@
+#include "core/evaluation.h"
+
+#include <ATen/Parallel.h>
+
+#include <limits>
+#include <memory>
+
+#include "core/sequence_window.h"
+#include "envs/registry.h"
+
+namespace mdqn::core {
+
+uint64_t episode_seed(uint64_t seed, uint64_t stream, uint64_t k) {
+  uint64_t z = seed * 0x9E3779B97F4A7C15ULL + stream * 0xD1B54A32D192ED03ULL + k + 1;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return (z ^ (z >> 31)) & ((1ULL << 53) - 1);  // keep seeds exact in JSON and Python
+}
+
+namespace {
+
+int64_t numel_of(const std::vector<int64_t>& shape) {
+  int64_t n = 1;
+  for (int64_t d : shape) n *= d;
+  return n;
+}
+
+// One member's evaluation episodes, stepped by the caller.
+struct EvalEpisodes {
+  std::unique_ptr<envs::Env> env;
+  std::unique_ptr<SequenceWindow> window;
+  uint64_t seed = 0;
+  int64_t done = 0;  // finished episodes
+  double total = 0;
+
+  EvalEpisodes(const ExperimentConfig& cfg) : env(envs::make(cfg.env.id, cfg.env.options)) {
+    window = std::make_unique<SequenceWindow>(numel_of(env->observation_shape()), cfg.agent.sequence_length,
+                                              cfg.replay.padding == "zero");
+    seed = static_cast<uint64_t>(cfg.run.seed);
+    window->reset(env->reset(episode_seed(seed, kEvalStream, 0)));
+  }
+  void step(int64_t action, int64_t episodes) {
+    const envs::StepResult r = env->step(action);
+    total += r.reward;
+    if (!r.terminated && !r.truncated) return window->push(r.observation);
+    if (++done < episodes) window->reset(env->reset(episode_seed(seed, kEvalStream, static_cast<uint64_t>(done))));
+  }
+};
+
+}  // namespace
+
+std::vector<double> evaluate_population(const std::vector<const ExperimentConfig*>& configs, GreedyActor& actor,
+                                        models::QNetwork& net, int64_t episodes) {
+  const size_t P = configs.size();
+  if (episodes <= 0) return std::vector<double>(P, std::numeric_limits<double>::quiet_NaN());
+  const bool was_training = net->is_training();
+  net->eval();
+  std::vector<std::unique_ptr<EvalEpisodes>> runs;
+  for (const ExperimentConfig* c : configs) runs.push_back(std::make_unique<EvalEpisodes>(*c));
+  std::vector<const std::vector<float>*> windows;
+  for (const auto& r : runs) windows.push_back(&r->window->data());
+  for (;;) {
+    bool running = false;
+    for (const auto& r : runs) running = running || r->done < episodes;
+    if (!running) break;
+    // Members that finished early still fill their row of the batch; their actions are dropped.
+    const std::vector<int64_t> actions = actor.act(windows);
+    at::parallel_for(0, static_cast<int64_t>(P), 1, [&](int64_t m0, int64_t m1) {
+      for (int64_t m = m0; m < m1; ++m)
+        if (runs[m]->done < episodes) runs[m]->step(actions[m], episodes);
+    });
+  }
+  if (was_training) net->train();
+  std::vector<double> means;
+  for (const auto& r : runs) means.push_back(r->total / static_cast<double>(episodes));
+  return means;
+}
+
+double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t episodes, uint64_t seed,
+                const torch::Device& device) {
+  ExperimentConfig c = cfg;
+  c.run.seed = static_cast<int64_t>(seed);
+  GreedyActor actor(net, device, /*cuda_graph=*/false);
+  return evaluate_population({&c}, actor, net, episodes)[0];
+}
+
+double evaluate_policy(const ExperimentConfig& cfg, const std::function<int64_t(const std::vector<float>&)>& policy,
+                       int64_t episodes, uint64_t seed) {
+  if (episodes <= 0) return std::numeric_limits<double>::quiet_NaN();
+  ExperimentConfig c = cfg;
+  c.run.seed = static_cast<int64_t>(seed);
+  EvalEpisodes run(c);
+  while (run.done < episodes) run.step(policy(run.window->data()), episodes);
+  return run.total / static_cast<double>(episodes);
+}
+
+}  // namespace mdqn::core
