@@ -15,6 +15,7 @@ add_library(mdqn_experiments
   cli/cmd_train.cpp
   cli/cmd_sweep.cpp
   sweep/sweep_spec.cpp
+  sweep/populations.cpp
   sweep/sweep_plan.cpp
   sweep/sweep_runner.cpp
   bench/bench_report.cpp
@@ -26,6 +27,7 @@ add_library(mdqn_experiments
   bench/bench_scan.cpp
   bench/bench_env.cpp
   bench/bench_scan_cuda.cpp
+  bench/bench_population.cpp
   bench/bench_replay.cpp
   cli/cmd_table.cpp
   stats/descriptive.cpp

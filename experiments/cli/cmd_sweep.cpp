@@ -1,7 +1,9 @@
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
 #include "experiments/cli/commands.h"
+#include "experiments/sweep/populations.h"
 #include "experiments/sweep/sweep_plan.h"
 #include "experiments/sweep/sweep_runner.h"
 
@@ -13,12 +15,20 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   static std::string file;
   static std::vector<std::string> overrides;
   static int jobs = 1;
+  static std::string population = "auto";
   static bool dry_run = false;
   static std::string out, plan_out, plan_in;
   cmd->add_option("SWEEP", file, "sweep YAML (see experiments/configs/table*.yaml)");
   cmd->add_option("--set", overrides, "override a key of every run, e.g. --set run.total_steps=2000");
-  cmd->add_option("--jobs,-j", jobs, "runs in parallel (one process each; 1 thread per run is best on small machines)")
+  cmd->add_option("--jobs,-j", jobs,
+                  "processes in parallel (one per population, or per run with --population 1; each uses run.threads "
+                  "threads)")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option("--population", population,
+                  "auto | N | 1: train compatible runs (same env, model, storage and step budget; seeds, clips and "
+                  "samplers may differ) in lockstep as populations of at most N runs per process; auto: no limit; "
+                  "1: every run in its own process (docs/population.md)")
+      ->capture_default_str();
   cmd->add_flag("--dry-run", dry_run, "print the planned runs and exit");
   cmd->add_option("--out", out, "output folder (default: the sweep's out_dir, else results/)");
   auto* plan_opt = cmd->add_option("--plan", plan_out,
@@ -33,17 +43,28 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
                                                   : "sweep: expected either SWEEP or --from-plan, not both");
     if (!plan_in.empty() && (!overrides.empty() || !out.empty()))
       throw std::invalid_argument("sweep: --set and --out change the plan; give them when writing it (--plan)");
+    const int64_t max_population = parse_population_flag(population);
     SweepPlan plan;
     if (plan_in.empty()) {
       SweepSpec spec = load_sweep(file, overrides);
       if (!out.empty()) spec.out_dir = out;
-      plan = make_plan(spec, plan_sweep(spec));
+      plan = make_plan(spec, plan_sweep(spec), max_population);
     } else {
       plan = read_plan(plan_in);
     }
     if (dry_run) {
       for (const auto& r : plan.runs) std::cout << r.dir << "\n";
-      std::cout << plan.runs.size() << " runs\n";
+      std::vector<size_t> todo;
+      for (size_t i = 0; i < plan.runs.size(); ++i)
+        if (!std::filesystem::exists(std::filesystem::path(plan.runs[i].dir) / "summary.json")) todo.push_back(i);
+      const auto groups = group_populations(plan, todo, max_population);
+      std::cout << plan.runs.size() << " runs, " << plan.runs.size() - todo.size() << " complete; the rest in "
+                << groups.size() << " process(es) (--population " << population << "):\n";
+      for (const auto& g : groups) {
+        std::cout << "  " << g.size() << (g.size() == 1 ? " run: " : " runs: ") << plan.runs[g.front()].name;
+        if (g.size() > 1) std::cout << " ... " << plan.runs[g.back()].name;
+        std::cout << "\n";
+      }
       exit_code = kExitOk;
       return;
     }
@@ -54,7 +75,7 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       exit_code = kExitOk;
       return;
     }
-    const SweepResult res = run_sweep(plan, jobs, "/proc/self/exe");
+    const SweepResult res = run_sweep(plan, jobs, "/proc/self/exe", max_population);
     std::cout << "sweep " << plan.sweep << ": " << res.succeeded << " ran, " << res.skipped << " already complete, "
               << res.failed << " failed\nresults: " << plan.sweep_dir << "/runs/*/summary.json; tables: mdqn table "
               << plan.sweep_dir << "\n";

@@ -4,12 +4,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "core/experiment_config.h"
 #include "core/run_files.h"
+#include "experiments/sweep/populations.h"
 #include "experiments/tables/json_value.h"
 
 namespace mdqn::experiments {
@@ -95,9 +97,38 @@ class Fields {
   std::string source_, where_;
   std::set<std::string> seen_;
 };
+// "populations": lists of run names; every run in exactly one.
+std::vector<std::vector<size_t>> populations_from_json(const JsonValue& groups, const std::vector<PlanRun>& runs,
+                                                       const std::string& source) {
+  std::map<std::string, size_t> index;
+  for (size_t i = 0; i < runs.size(); ++i) index[runs[i].name] = i;
+  std::vector<int> seen(runs.size(), 0);
+  std::vector<std::vector<size_t>> out;
+  auto fail = [&](const std::string& where, const std::string& what) {
+    throw std::invalid_argument(source + ": " + where + ": " + what);
+  };
+  for (size_t g = 0; g < groups.as_array().size(); ++g) {
+    const JsonValue& group = groups.as_array()[g];
+    const std::string where = "populations[" + std::to_string(g) + "]";
+    if (!group.is_array() || group.as_array().empty()) fail(where, "expected a non-empty array of run names");
+    out.emplace_back();
+    for (size_t k = 0; k < group.as_array().size(); ++k) {
+      const JsonValue& name = group.as_array()[k];
+      const std::string at = where + "[" + std::to_string(k) + "]";
+      if (name.type() != JsonValue::Type::kString) fail(at, "expected a run name");
+      const auto it = index.find(name.as_string());
+      if (it == index.end()) fail(at, "no run named '" + name.as_string() + "'");
+      if (seen[it->second]++) fail(at, "run '" + name.as_string() + "' is in a second population");
+      out.back().push_back(it->second);
+    }
+  }
+  for (size_t i = 0; i < runs.size(); ++i)
+    if (!seen[i]) fail("populations", "run '" + runs[i].name + "' is in no population");
+  return out;
+}
 }  // namespace
 
-SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs) {
+SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs, int64_t max_population) {
   SweepPlan plan;
   plan.sweep = spec.name;
   plan.sweep_dir = absolute(sweep_dir(spec));
@@ -111,6 +142,9 @@ SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs) 
     p.num_gpus = r.config.run.device.rfind("cuda", 0) == 0 ? 1.0 : 0.0;
     plan.runs.push_back(std::move(p));
   }
+  std::vector<size_t> all(plan.runs.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  plan.populations = group_populations(plan, all, max_population);
   return plan;
 }
 
@@ -124,6 +158,13 @@ std::string plan_to_json(const SweepPlan& plan) {
     os << (i ? "," : "") << "\n    {\"name\": " << quote(r.name) << ",\n     \"dir\": " << quote(r.dir)
        << ",\n     \"resources\": {\"num_cpus\": " << number(r.num_cpus) << ", \"num_gpus\": " << number(r.num_gpus)
        << "},\n     \"config_yaml\": " << quote(r.config_yaml) << "}";
+  }
+  os << "\n  ],\n  \"populations\": [";
+  for (size_t g = 0; g < plan.populations.size(); ++g) {
+    os << (g ? ",\n    [" : "\n    [");
+    for (size_t k = 0; k < plan.populations[g].size(); ++k)
+      os << (k ? ", " : "") << quote(plan.runs[plan.populations[g][k]].name);
+    os << "]";
   }
   os << "\n  ]\n}\n";
   return os.str();
@@ -139,14 +180,16 @@ SweepPlan plan_from_json(const std::string& text, const std::string& source) {
   Fields top(doc, source, "");
   if (top.text("format") != kFormat) top.fail("format", std::string("expected \"") + kFormat + "\"");
   const double version = top.get("version", JsonValue::Type::kNumber).as_number();
-  if (version != kPlanVersion)
-    top.fail("version", "expected " + std::to_string(kPlanVersion) + " (this mdqn's plan format), got " + number(version));
+  if (version != kPlanVersion && version != 1)
+    top.fail("version", "expected 1 or " + std::to_string(kPlanVersion) + " (this mdqn's plan formats), got " +
+                            number(version));
   SweepPlan plan;
   plan.sweep = top.text("sweep");
   plan.sweep_dir = top.abs_path("sweep_dir");
   plan.sweep_yaml = top.text("sweep_yaml");
   const auto& runs = top.get("runs", JsonValue::Type::kArray).as_array();
   if (runs.empty()) top.fail("runs", "expected at least one run");
+  const JsonValue* populations = version >= 2 ? &top.get("populations", JsonValue::Type::kArray) : nullptr;
   top.finish();
   std::set<std::string> names, dirs;
   for (size_t i = 0; i < runs.size(); ++i) {
@@ -165,6 +208,11 @@ SweepPlan plan_from_json(const std::string& text, const std::string& source) {
     if (!names.insert(r.name).second) f.fail("name", "expected unique run names, got a second '" + r.name + "'");
     if (!dirs.insert(r.dir).second) f.fail("dir", "expected unique run folders, got a second '" + r.dir + "'");
     plan.runs.push_back(std::move(r));
+  }
+  if (populations) {
+    plan.populations = populations_from_json(*populations, plan.runs, source);
+  } else {
+    for (size_t i = 0; i < plan.runs.size(); ++i) plan.populations.push_back({i});
   }
   return plan;
 }

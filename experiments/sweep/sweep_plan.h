@@ -10,8 +10,9 @@
 
 namespace mdqn::experiments {
 
-/// Bumped on any incompatible change of the JSON layout; readers refuse other versions.
-inline constexpr int kPlanVersion = 1;
+/// Bumped on any incompatible change of the JSON layout; readers refuse other versions. Version 2
+/// added `populations`; version 1 plans (without it) are still read.
+inline constexpr int kPlanVersion = 2;
 
 /// One run of a plan.
 struct PlanRun {
@@ -27,10 +28,15 @@ struct SweepPlan {
   std::string sweep_dir;   ///< absolute <out_dir>/<name>
   std::string sweep_yaml;  ///< written to <sweep_dir>/sweep.yaml (`mdqn table` reads `reference`)
   std::vector<PlanRun> runs;
+  /// The runs grouped into populations (indices into `runs`, every run in exactly one), each one
+  /// `mdqn train` of all its runs (docs/population.md): for executors such as scripts/ray_sweep.py.
+  /// The local runner groups the runs itself, as they stand on disk.
+  std::vector<std::vector<size_t>> populations;
 };
 
-/// The plan of an expanded sweep; paths are made absolute (executors may run in another cwd).
-SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs);
+/// The plan of an expanded sweep; paths are made absolute (executors may run in another cwd). The
+/// runs are grouped into populations of at most `max_population` runs (0: no limit, 1: one each).
+SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs, int64_t max_population = 1);
 
 /// The plan as JSON text (format "mdqn-sweep-plan", version kPlanVersion).
 std::string plan_to_json(const SweepPlan& plan);

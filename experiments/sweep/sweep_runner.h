@@ -1,7 +1,8 @@
 #pragma once
-// Runs a planned sweep: each run in its own `mdqn train` child process (isolation, and a crash or
-// kill loses at most that run's progress since its checkpoint), up to `jobs` at a time. Complete
-// runs (summary.json present) are skipped, interrupted ones resume from their checkpoint.
+// Runs a planned sweep: each population of compatible runs (or, with --population 1, each run) in
+// its own `mdqn train` child process (isolation, and a crash or kill loses at most that process's
+// progress since its checkpoint), up to `jobs` processes at a time. Complete runs (summary.json
+// present) are skipped, interrupted ones resume from their checkpoint.
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@ struct SweepResult {
 
 /// Executes a plan (the same one `mdqn sweep --plan` writes and scripts/ray_sweep.py runs).
 /// `mdqn_binary`: path of the mdqn executable for the children (normally /proc/self/exe).
-SweepResult run_sweep(const SweepPlan& plan, int jobs, const std::string& mdqn_binary);
+/// `max_population`: the largest population (0: no limit, 1: one process per run; populations.h).
+SweepResult run_sweep(const SweepPlan& plan, int jobs, const std::string& mdqn_binary, int64_t max_population = 1);
 
 }  // namespace mdqn::experiments

@@ -10,10 +10,11 @@ namespace fs = std::filesystem;
 using namespace mdqn::experiments;
 
 namespace {
-SweepPlan quick_plan(const mdqn::testing::TempDir& tmp, const std::vector<std::string>& sets = {}) {
+SweepPlan quick_plan(const mdqn::testing::TempDir& tmp, const std::vector<std::string>& sets = {},
+                     int64_t max_population = 1) {
   SweepSpec spec = load_sweep(std::string(MDQN_SOURCE_DIR) + "/experiments/configs/quick.yaml", sets);
   spec.out_dir = (tmp.path() / "out").string();
-  return make_plan(spec, plan_sweep(spec));
+  return make_plan(spec, plan_sweep(spec), max_population);
 }
 
 // The one-run plan of the error cases below with one field replaced by `field_json`.
@@ -70,6 +71,7 @@ TEST_CASE("sweep plan: write_plan and read_plan round-trip every field", "[exper
     CHECK(back.runs[i].num_cpus == plan.runs[i].num_cpus);
     CHECK(back.runs[i].num_gpus == plan.runs[i].num_gpus);
   }
+  CHECK(back.populations == plan.populations);
   CHECK(plan_to_json(back) == plan_to_json(plan));
   // Quotes, backslashes and control characters survive the JSON string encoding.
   SweepPlan odd = back;
@@ -86,7 +88,9 @@ TEST_CASE("sweep plan: invalid plans fail naming the file and the field", "[expe
   CHECK_THROWS_WITH(plan_from_json("[]", "p.json"), Catch::Contains("p.json: expected an object, got array"));
   CHECK_THROWS_WITH(plan_from_json("{\"format\": \"other\"}", "p.json"),
                     Catch::Contains("p.json: format: expected \"mdqn-sweep-plan\""));
-  CHECK_THROWS_WITH(plan_from_json(one_run_plan("version", "2"), "p.json"), Catch::Contains("version: expected 1"));
+  CHECK_THROWS_WITH(plan_from_json(one_run_plan("version", "3"), "p.json"), Catch::Contains("version: expected 1 or 2"));
+  CHECK_THROWS_WITH(plan_from_json(one_run_plan("version", "2"), "p.json"),
+                    Catch::Contains("populations: expected a array (missing)"));
   CHECK_THROWS_WITH(plan_from_json(one_run_plan("dir", "\"rel/a\""), "p.json"),
                     Catch::Contains("p.json: runs[0].dir: expected an absolute path, got 'rel/a'"));
   CHECK_THROWS_WITH(plan_from_json(one_run_plan("name", "3"), "p.json"),
@@ -103,4 +107,36 @@ TEST_CASE("sweep plan: invalid plans fail naming the file and the field", "[expe
   const std::string entry = twice.substr(open, close - open);
   twice.insert(close, ", " + entry);
   CHECK_THROWS_WITH(plan_from_json(twice, "p.json"), Catch::Contains("runs[1].name: expected unique run names"));
+}
+
+TEST_CASE("sweep plan: runs are grouped into populations, which round-trip and are checked", "[experiments][sweep][plan]") {
+  mdqn::testing::TempDir tmp;
+  // One process per run by default; --population auto groups the compatible runs: the 3 Mamba
+  // seeds, the 3 DQN seeds and the 3 random baselines.
+  const SweepPlan single = quick_plan(tmp);
+  CHECK(single.populations.size() == single.runs.size());
+  const SweepPlan grouped = quick_plan(tmp, {}, /*max_population=*/0);
+  REQUIRE(grouped.populations.size() == 3);
+  for (const auto& g : grouped.populations) {
+    REQUIRE(g.size() == 3);
+    const std::string model = grouped.runs[g[0]].name.substr(0, grouped.runs[g[0]].name.find("__clip"));
+    for (size_t i : g) CHECK(grouped.runs[i].name.rfind(model, 0) == 0);
+  }
+  CHECK(quick_plan(tmp, {}, 2).populations.size() == 6);  // at most 2 runs each: 2 + 1 per model
+  CHECK(plan_from_json(plan_to_json(grouped), "p.json").populations == grouped.populations);
+  // A version-1 plan (no populations) runs each run alone.
+  CHECK(plan_from_json(one_run_plan("", ""), "p.json").populations == std::vector<std::vector<size_t>>{{0}});
+  auto with_populations = [](const std::string& groups) {
+    std::string p = one_run_plan("version", "2");
+    return p.substr(0, p.size() - 1) + ", \"populations\": " + groups + "}";
+  };
+  CHECK(plan_from_json(with_populations("[[\"a\"]]"), "p.json").populations.size() == 1);
+  CHECK_THROWS_WITH(plan_from_json(with_populations("[[\"b\"]]"), "p.json"),
+                    Catch::Contains("p.json: populations[0][0]: no run named 'b'"));
+  CHECK_THROWS_WITH(plan_from_json(with_populations("[[\"a\"], [\"a\"]]"), "p.json"),
+                    Catch::Contains("populations[1][0]: run 'a' is in a second population"));
+  CHECK_THROWS_WITH(plan_from_json(with_populations("[]"), "p.json"),
+                    Catch::Contains("populations: run 'a' is in no population"));
+  CHECK_THROWS_WITH(plan_from_json(with_populations("[[]]"), "p.json"),
+                    Catch::Contains("populations[0]: expected a non-empty array of run names"));
 }
