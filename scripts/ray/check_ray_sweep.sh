@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # CI check of scripts/ray_sweep.py (issue 13) on a real Ray cluster: a head and two worker nodes on
-# 127.0.0.1 run a tiny sweep (2 models x 2 seeds); its results must equal those of the local runner
-# (`mdqn sweep --from-plan`) for the same plan. Then the sweep runs again while one Ray worker process
-# is killed mid-run, and again while a whole worker node (its raylet and the task's worker) is killed
-# (Ray retries the task, mdqn resumes from its checkpoint, no run lost or run twice), a run failing by
-# itself is reported and not retried, and copy-back mode (no shared filesystem) runs on a local Ray
+# 127.0.0.1 run a tiny sweep (2 models x 2 seeds) as one Ray task per population (the plan's two: one
+# per model, its 2 seeds in one `mdqn train`); its results must equal those of the local runner
+# training every run in a process of its own (`mdqn sweep --from-plan --population 1`) for the same
+# plan. Then the sweep runs again while one Ray worker process is killed mid-population, and again,
+# from the plan in version 1 (every run a task of its own), while a whole worker node (its raylet and
+# the task's worker) is killed (Ray retries the task, mdqn resumes from the checkpoints, no run lost or
+# run twice); runs failing by themselves are reported and not retried, also in a population whose
+# other run finishes; and copy-back mode (no shared filesystem) runs the populations on a local Ray
 # instance. Bad input exits 2.
 #
 # Everything runs inside fresh network + PID namespaces: the cluster can reach nothing but loopback,
@@ -78,6 +81,17 @@ out="$work/results"
 sweep_dir="$out/tiny"
 expect_rc "mdqn sweep --plan writes the plan" 0 "$mdqn" sweep "$work/tiny.yaml" --out "$out" --plan "$work/plan.json"
 [[ ! -e "$sweep_dir" ]] && ok "--plan ran nothing" || bad "--plan created $sweep_dir"
+# The plan groups the runs (--population auto): one population per model. plan_v1.json is the same
+# plan in version 1 (no populations: every run alone), which ray_sweep.py still runs.
+"$py" - "$work/plan.json" "$work/plan_v1.json" <<'PY' && ok "plan version 2: one population per model" || bad "plan populations"
+import json, sys
+plan = json.load(open(sys.argv[1]))
+names = [r["name"] for r in plan["runs"]]
+want = [[n for n in names if f"__{m}__" in n] for m in ("mamba", "dqn")]
+assert plan["version"] == 2 and plan["populations"] == want, f"version {plan['version']}: {plan.get('populations')}"
+plan.pop("populations")
+json.dump(dict(plan, version=1), open(sys.argv[2], "w"), indent=1)
+PY
 
 # Bad input: clear message, exit status 2.
 echo '{"format": "mdqn-sweep-plan", "version": 9}' >"$work/bad.json"
@@ -85,7 +99,26 @@ expect_rc "mdqn: missing plan" 2 "$mdqn" sweep --from-plan "$work/none.json"
 expect_rc "mdqn: invalid plan" 2 "$mdqn" sweep --from-plan "$work/bad.json"
 expect_rc "ray_sweep: missing plan" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/none.json" --mdqn "$mdqn"
 expect_rc "ray_sweep: invalid plan" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/bad.json" --mdqn "$mdqn"
-grep -q "version: expected 1" "$work/out" && ok "invalid plan names the field" || bad "invalid plan message: $(cat "$work/out")"
+grep -q "version: expected 1 or 2" "$work/out" && ok "invalid plan names the field" ||
+  bad "invalid plan message: $(cat "$work/out")"
+expect_rc "ray_sweep: --population with --plan" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" \
+  --mdqn "$mdqn" --population 1
+expect_rc "ray_sweep: bad --population" 2 "$py" "$root/scripts/ray_sweep.py" "$work/tiny.yaml" --mdqn "$mdqn" \
+  --population 0
+grep -q "population size N >= 1, got '0'" "$work/out" && ok "bad --population named" ||
+  bad "--population message: $(cat "$work/out")"
+# A run config that mdqn refuses makes the whole plan bad input (mdqn reads every config to group the
+# runs), for both executors, before anything runs.
+"$py" - "$work/plan.json" "$work/bad_config.json" "$work/bad_config" <<'PY'
+import json, sys
+plan = json.load(open(sys.argv[1]))
+run = dict(plan["runs"][0], name="broken", dir=sys.argv[3] + "/runs/broken", config_yaml="agent:\n  lr: -1\n")
+json.dump(dict(plan, sweep_dir=sys.argv[3], runs=[run], populations=[["broken"]]), open(sys.argv[2], "w"))
+PY
+expect_rc "ray_sweep: invalid run config" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/bad_config.json" \
+  --mdqn "$mdqn"
+grep -q "broken (plan):2: agent.lr: expected" "$work/out" && [[ ! -e "$work/bad_config" ]] &&
+  ok "invalid run config named, nothing run" || bad "invalid config: $(cat "$work/out")"
 expect_rc "ray_sweep: unknown mdqn" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" --mdqn "$work/nope"
 expect_rc "ray_sweep: unreachable address" 2 "$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" \
   --mdqn "$mdqn" --address 127.0.0.1:9
@@ -117,9 +150,11 @@ print(f"{len(names)} runs identical (summary.json but wall_seconds, metrics.csv 
 PY
 }
 
-# 1. The local runner on the plan: the reference.
+# 1. The local runner on the plan, every run in a process of its own: the reference (on the CPU a
+# run's results are the same alone or in a population).
 t=$(now)
-expect_rc "local runner (mdqn sweep --from-plan -j 2)" 0 "$mdqn" sweep --from-plan "$work/plan.json" -j 2
+expect_rc "local runner, a process per run (mdqn sweep --from-plan -j 2 --population 1)" 0 \
+  "$mdqn" sweep --from-plan "$work/plan.json" -j 2 --population 1
 local_s=$(secs "$t" "$(now)")
 mv "$sweep_dir" "$work/local"
 
@@ -134,38 +169,76 @@ for i in 1 2; do
     --object-store-memory 80000000 >"$work/worker$i.log" 2>&1 || { cat "$work/worker$i.log"; exit 1; }
 done
 echo "cluster: head + 2 worker nodes up in $(secs "$t" "$(now)") s"
-ray_sweep=("$py" "$root/scripts/ray_sweep.py" --plan "$work/plan.json" --mdqn "$mdqn" --address 127.0.0.1:$port)
+ray_sweep=("$py" "$root/scripts/ray_sweep.py" --mdqn "$mdqn" --address 127.0.0.1:$port)
+
+# Each population of the plan was trained by one task: its runs' ray_attempts.log name one worker.
+same_task() {
+  "$py" - "$work/plan.json" "$1" <<'PY'
+import json, os, sys
+plan = json.load(open(sys.argv[1]))
+for pop in plan["populations"]:
+    firsts = {open(os.path.join(sys.argv[2], "runs", n, "ray_attempts.log")).readline().split(" ", 1)[1] for n in pop}
+    assert len(firsts) == 1 and "population=2" in firsts.pop(), f"{pop}: not one task of 2 runs"
+PY
+}
 
 t=$(now)
-expect_rc "ray_sweep on the cluster" 0 "${ray_sweep[@]}"
+expect_rc "ray_sweep on the cluster" 0 "${ray_sweep[@]}" --plan "$work/plan.json"
 ray_s=$(secs "$t" "$(now)")
 grep -v "^\[20\|^20[0-9][0-9]-" "$work/out" | sed 's/^/  | /'  # the driver's own lines (no Ray log lines)
+grep -q "4 to run in 2 population task(s)" "$work/out" && ok "2 population tasks" || bad "tasks: $(cat "$work/out")"
 grep -q "4/4 done, 0 failed" "$work/out" && ok "progress reaches 4/4" || bad "progress lines: $(cat "$work/out")"
+same_task "$sweep_dir" && ok "each population trained by one task" || bad "population tasks"
 [[ -f "$sweep_dir/tables/mean_smoothed_return.md" ]] && ok "mdqn table ran" || bad "no tables in $sweep_dir"
 compare "$work/local" "$sweep_dir" && ok "Ray summaries equal the local runner's" || bad "Ray vs local results"
-expect_rc "rerun skips complete runs" 0 "${ray_sweep[@]}" --no-table
-grep -q "4 already complete, 0 to run" "$work/out" && ok "all 4 skipped" || bad "skip: $(cat "$work/out")"
-# A run that fails by itself (here: an invalid config) is reported, not retried; the sweep exits 1.
-"$py" - "$work/plan.json" "$work/broken.json" "$work/broken" <<'PY'
-import json, sys
-plan = json.load(open(sys.argv[1]))
-run = dict(plan["runs"][0], name="broken", dir=sys.argv[3] + "/runs/broken", config_yaml="agent:\n  lr: -1\n")
-json.dump(dict(plan, sweep_dir=sys.argv[3], runs=[run]), open(sys.argv[2], "w"))
-PY
-expect_rc "a failing run makes the sweep exit 1" 1 "$py" "$root/scripts/ray_sweep.py" --plan "$work/broken.json" \
-  --mdqn "$mdqn" --address 127.0.0.1:$port
-grep -q "broken FAILED: .*agent.lr: expected" "$work/out" && grep -q "^failed: broken" "$work/out" &&
-  [[ $(wc -l <"$work/broken/runs/broken/ray_attempts.log") -eq 1 ]] && ok "failure reported with its log, not retried" ||
-  bad "failure report: $(cat "$work/out")"
+expect_rc "rerun skips complete runs" 0 "${ray_sweep[@]}" --plan "$work/plan.json" --no-table
+grep -q "4 already complete, 0 to run in 0 population task(s)" "$work/out" && ok "all 4 skipped" ||
+  bad "skip: $(cat "$work/out")"
 rm -rf "$sweep_dir"
 
-# 3. Kill mid-run, while the run is past a checkpoint, first one Ray worker process (the task's), then a
-# whole worker node (its raylet): Ray retries the task, `mdqn train` resumes from the checkpoint, each
-# run completes once, and the results are still identical to the local runner's.
-kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
-  local what="$1" victim="" run="" worker="" rc=0 t
+# A run that fails by itself is reported, not retried, and the sweep exits 1; in a population the
+# other runs finish. "part" and "whole" (the plan's dqn runs) are one population, where part has a
+# checkpoint with a damaged online.pt: mdqn trains whole (its own population, being at another step),
+# then fails part alone.
+broken="$work/broken/runs"
+"$py" - "$work/plan.json" "$work/broken.json" "$work/broken" <<'PY'
+import json, os, sys
+plan = json.load(open(sys.argv[1]))
+d = sys.argv[3] + "/runs/"
+dqn = [r for r in plan["runs"] if "__dqn__" in r["name"]]
+runs = [dict(dqn[0], name="part", dir=d + "part"), dict(dqn[1], name="whole", dir=d + "whole")]
+os.makedirs(d + "part")
+open(d + "part/config.yaml", "w").write(dqn[0]["config_yaml"])
+json.dump(dict(plan, sweep_dir=sys.argv[3], runs=runs, populations=[["part", "whole"]]), open(sys.argv[2], "w"))
+PY
+"$mdqn" train "$broken/part/config.yaml" --run-dir "$broken/part" --quiet >/dev/null 2>&1 &
+trainer=$!
+for _ in $(seq 1 600); do [[ -f "$broken/part/checkpoint/state.txt" ]] && break; sleep 0.05; done
+kill -9 $trainer 2>/dev/null || true
+wait $trainer 2>/dev/null || true  # quiet: bash would report the kill
+if [[ -f "$broken/part/checkpoint/state.txt" && ! -f "$broken/part/summary.json" ]]; then
+  for f in "$broken/part"/checkpoint*/online.pt; do echo damaged >"$f"; done
+  ok "part stopped past a checkpoint, its online.pt damaged"
+else
+  bad "part did not stop past a checkpoint"
+fi
+expect_rc "a failing run makes the sweep exit 1" 1 "${ray_sweep[@]}" --plan "$work/broken.json"
+grep "^\[ray_sweep\] [0-9]" "$work/out" | sed 's/^/  | /'
+grep -q "part FAILED: .*part/checkpoint/online.pt" "$work/out" && grep -q "^failed: part" "$work/out" &&
+  grep -q "whole ok on node" "$work/out" && ! grep -q "^failed: whole" "$work/out" &&
+  [[ -f "$broken/whole/summary.json" && ! -f "$broken/part/summary.json" ]] &&
+  [[ $(cat "$broken"/{part,whole}/ray_attempts.log | wc -l) -eq 2 ]] &&
+  ok "in a population, part failed (reported with its error, not retried) and whole finished" ||
+  bad "population failure report: $(cat "$work/out")"
+
+# 3. Kill mid-run, while the task is past a checkpoint, first one Ray worker process (the task's, which
+# trains a population of 2), then, with the version-1 plan (a task per run), a whole worker node (its
+# raylet): Ray retries the task, `mdqn train` resumes each of its runs from the checkpoint, each run
+# completes once, and the results are still identical to the local runner's.
+kill_mid_run() {  # kill_mid_run worker|node PLAN ; sets kill_s
+  local what="$1" plan="$2" victim="" run="" worker="" rc=0 t
   t=$(now)
-  "${ray_sweep[@]}" >"$work/kill.log" 2>&1 &
+  "${ray_sweep[@]}" --plan "$plan" >"$work/kill.log" 2>&1 &
   local driver=$!
   for _ in $(seq 1 600); do
     for d in "$sweep_dir"/runs/*/; do
@@ -175,6 +248,7 @@ kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
         break 2
       fi
     done
+    kill -0 $driver 2>/dev/null || break  # the driver is gone (it failed): nothing will start
     sleep 0.1
   done
   victim="$worker"
@@ -193,53 +267,72 @@ kill_mid_run() {  # kill_mid_run worker|node ; sets kill_s
   if [[ -n "$victim" ]] && kill -9 "${targets[@]}" 2>/dev/null; then
     ok "killed the Ray $what (pid ${targets[*]}) while it ran $run (checkpoint present)"
   else
-    bad "found no running $what to kill"
+    bad "found no running $what to kill (run '$run', worker '$worker'); the driver's output so far:"
+    sed 's/^/    /' "$work/kill.log"
   fi
   wait $driver || rc=$?
   kill_s=$(secs "$t" "$(now)")
-  grep "^\[ray_sweep\]" "$work/kill.log" | sed 's/^/  | /'
+  # sed, not grep | sed: under pipefail a driver that printed no line would end the script here.
+  sed -n 's/^\[ray_sweep\]/  | &/p' "$work/kill.log"
   [[ $rc -eq 0 ]] && ok "sweep completed after the $what kill" || { bad "sweep after $what kill exit $rc"; cat "$work/kill.log"; }
   if [[ -n "$run" ]]; then
-    local attempts
-    attempts=$(wc -l <"$sweep_dir/runs/$run/ray_attempts.log")
-    [[ $attempts -eq 2 ]] && ok "$run ran twice (killed, retried)" || bad "$run attempts: $attempts"
-    grep -q "$run ok on node .* attempt 2" "$work/kill.log" && ok "driver reports the retry" || bad "$(cat "$work/kill.log")"
-    # grep reads the files itself: `cat ... | grep -q` under pipefail fails at random when grep exits
-    # on the match before cat has written the rest (cat dies of SIGPIPE; CI of stop 19 hit this).
-    grep -qs "resuming .* at step" "$sweep_dir/runs/$run/"{train,stdout}.log &&
-      ok "retry resumed from the checkpoint" ||
-      bad "no resume in $sweep_dir/runs/$run/{train,stdout}.log; they end: $(tail -n 4 "$sweep_dir/runs/$run/"{train,stdout}.log 2>&1)"
+    # Every run of the killed task (both of a population) was retried and resumed.
+    local killed=() attempts r
+    for d in "$sweep_dir"/runs/*/; do
+      head -n 1 "$d/ray_attempts.log" | grep -q "worker_pid=$worker " && killed+=("$(basename "$d")")
+    done
+    local want=1
+    [[ $what == worker ]] && want=2
+    [[ ${#killed[@]} -eq $want ]] && ok "the killed task trained ${#killed[@]} run(s)" ||
+      bad "killed task's runs: ${killed[*]}"
+    for r in "${killed[@]}"; do
+      attempts=$(wc -l <"$sweep_dir/runs/$r/ray_attempts.log")
+      [[ $attempts -eq 2 ]] && ok "$r ran twice (killed, retried)" || bad "$r attempts: $attempts"
+      grep -q "$r ok on node .* attempt 2" "$work/kill.log" && ok "driver reports the retry" || bad "$(cat "$work/kill.log")"
+      # grep reads the files itself: `cat ... | grep -q` under pipefail fails at random when grep exits
+      # on the match before cat has written the rest (cat dies of SIGPIPE; CI of stop 19 hit this).
+      grep -qs "resuming .* at step" "$sweep_dir/runs/$r/train.log" && ok "retry resumed from the checkpoint" ||
+        bad "no resume in $sweep_dir/runs/$r/train.log; it ends: $(tail -n 4 "$sweep_dir/runs/$r/train.log" 2>&1)"
+    done
   fi
   [[ $(grep -c " ok on node " "$work/kill.log") -eq 4 ]] && ok "each run reported done once" || bad "$(cat "$work/kill.log")"
   compare "$work/local" "$sweep_dir" && ok "results after the $what kill equal the local runner's" ||
     bad "$what kill vs local results"
   rm -rf "$sweep_dir"
 }
-kill_mid_run worker
+kill_mid_run worker "$work/plan.json"
 worker_kill_s=$kill_s
-kill_mid_run node
+kill_mid_run node "$work/plan_v1.json"
 node_kill_s=$kill_s
 "$ray_cli" stop --force >/dev/null 2>&1 || true
 
-# 4. No shared filesystem: tasks work in node-local scratch and return the run folders; no --address,
-# so ray_sweep.py starts its own local Ray instance. First the local runner is stopped past a
-# checkpoint (in a PID namespace of its own, which takes its children with it): the driver sends that
-# partial run to its task, which resumes it.
+# 4. No shared filesystem: tasks work in node-local scratch and return the run folders (every run of
+# their population); no --address, so ray_sweep.py starts its own local Ray instance. First the local
+# runner (populations) is stopped past a checkpoint (in a PID namespace of its own, which takes its
+# children with it): the driver sends those partial runs to their task, which resumes them.
 unshare --pid --fork --mount-proc --kill-child bash -c '"$0" sweep --from-plan "$1" -j 2 >/dev/null 2>&1 &
   for _ in $(seq 1 600); do ls -d "$2"/runs/*/checkpoint >/dev/null 2>&1 && exit 0; sleep 0.05; done; exit 1' \
   "$mdqn" "$work/plan.json" "$sweep_dir" || true
-seeded=""
-for d in "$sweep_dir"/runs/*/; do [[ -d "$d/checkpoint" && ! -f "$d/summary.json" ]] && seeded=$(basename "$d") && break; done
-[[ -n "$seeded" ]] && ok "local runner stopped with $seeded part done" || bad "no partial run to send"
+seeded=()
+for d in "$sweep_dir"/runs/*/; do
+  [[ -d "$d/checkpoint" && ! -f "$d/summary.json" ]] && seeded+=("$(basename "$d")")
+done
+[[ ${#seeded[@]} -gt 0 ]] && ok "local runner stopped with ${seeded[*]} part done" || bad "no partial run to send"
 t=$(now)
 expect_rc "ray_sweep --no-shared-fs on a local Ray instance" 0 "$py" "$root/scripts/ray_sweep.py" \
   --plan "$work/plan.json" --mdqn "$mdqn" --no-shared-fs --no-table
 copy_s=$(secs "$t" "$(now)")
-[[ -n "$seeded" ]] && grep -q "resuming .* at step" "$sweep_dir/runs/$seeded/train.log" &&
-  ok "the task resumed $seeded from the driver's checkpoint" || bad "copy-back did not resume $seeded"
+grep -q "4 to run in 2 population task(s)" "$work/out" && ok "copy-back: 2 population tasks" ||
+  bad "tasks: $(cat "$work/out")"
+for r in "${seeded[@]}"; do
+  grep -q "resuming .* at step" "$sweep_dir/runs/$r/train.log" &&
+    ok "the task resumed $r from the driver's checkpoint" || bad "copy-back did not resume $r"
+done
+same_task "$sweep_dir" && ok "copy-back: each population trained by one task" || bad "copy-back population tasks"
 compare "$work/local" "$sweep_dir" && ok "copied-back results equal the local runner's" || bad "copy-back vs local"
 
-echo "timings (4 runs, this machine): local runner -j 2 ${local_s} s; Ray cluster ${ray_s} s;" \
-  "a worker killed ${worker_kill_s} s; a node killed ${node_kill_s} s; local Ray instance, copy-back ${copy_s} s"
+echo "timings (4 runs, this machine): local runner -j 2 --population 1 ${local_s} s; Ray cluster, 2 population" \
+  "tasks ${ray_s} s; a worker killed ${worker_kill_s} s; a node killed (a task per run) ${node_kill_s} s;" \
+  "local Ray instance, copy-back ${copy_s} s"
 echo "ray: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]
