@@ -4,9 +4,12 @@
 # machine's own CUDA LibTorch, run the [cuda] tests (the models' and the learner's),
 # compute-sanitizer on one case, the CUDA scan and update benchmarks and optionally a short
 # GPU-vs-CPU training run. Logs go to $OUT (or ./out-gpu).
-# Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe] [pong]
+# Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe] [pong] [popbench] [table2]
 #   (default: the first four; probe prints what an ALE/Pong build there would need; pong trains
-#   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below)
+#   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below;
+#   popbench runs `mdqn bench population` with CUDA graphs (MDQN_POPBENCH_ARGS adds flags, e.g.
+#   "--model mamba"; MDQN_POPBENCH_EAGER=1 also runs it eagerly); table2 runs the Table 2 sweep as
+#   populations on the GPU and brings back its runs' small files as $OUT/table2_population.tar.gz)
 # Time boxes for short leases: MDQN_TESTS_SECONDS, MDQN_BENCH_SECONDS (240 each), MDQN_SANITIZE_SECONDS
 # (each sanitizer run; 120 and 150), MDQN_SANITIZE_CHUNKED=0 and MDQN_BENCH_TRAIN=0 leave out the chunked
 # kernel's sanitizer runs and bench train-cuda, MDQN_CALL_SECONDS
@@ -121,7 +124,7 @@ if has sanitize; then
     done
   fi
 fi
-if ((!prebuilt)) && { has bench || has train || has pong; }; then
+if ((!prebuilt)) && { has bench || has train || has pong || has popbench || has table2; }; then
   box 400 ninja -C "$build" -j 16 -k 0 mdqn >"$out/build_mdqn.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_mdqn.log" | head -30; }
 fi
@@ -144,6 +147,32 @@ if has train && [[ -x "$build/mdqn" && -n "${MDQN_TRAIN_CONFIG:-}" ]]; then
     tail -8 "$out/train_$dev.log"
     for f in $(find /tmp/mdqn-runs/gpu_check_$dev -name "*.csv" 2>/dev/null | head -2); do head -1 "$f"; tail -1 "$f"; done
   done
+fi
+if has popbench && [[ -x "$build/mdqn" ]]; then
+  box "${MDQN_POPBENCH_SECONDS:-300}" "$build/mdqn" bench population --device cuda --graph --repeats 1 \
+    ${MDQN_POPBENCH_ARGS:-} --json "$out/bench_population_graph.json" >"$out/bench_population_graph.log" 2>&1
+  echo "bench population (graph) rc=$?"
+  grep -vE "^\[" "$out/bench_population_graph.log" | tail -40
+  if [[ "${MDQN_POPBENCH_EAGER:-0}" == 1 ]]; then
+    box "${MDQN_POPBENCH_SECONDS:-300}" "$build/mdqn" bench population --device cuda --repeats 1 \
+      ${MDQN_POPBENCH_ARGS:-} --json "$out/bench_population_eager.json" >"$out/bench_population_eager.log" 2>&1
+    echo "bench population (eager) rc=$?"
+    grep -vE "^\[" "$out/bench_population_eager.log" | tail -40
+  fi
+fi
+if has table2 && [[ -x "$build/mdqn" ]]; then
+  # The whole Table 2 sweep (60 learned runs + 30 baselines) as 5 populations on this one GPU, timed
+  # end to end. The runs live under the build folder, which a warm machine keeps: a rerun resumes.
+  t2="$build/table2-runs"
+  start=$(date +%s.%N)
+  box "${MDQN_TABLE2_SECONDS:-420}" "$build/mdqn" sweep experiments/configs/table2_highway.yaml --population auto \
+    --jobs 5 --set run.device=cuda --set run.cuda_graph=true --set run.threads="${MDQN_TABLE2_THREADS:-3}" \
+    --out "$t2" >"$out/table2_sweep.log" 2>&1
+  rc=$?
+  echo "table2 sweep rc=$rc, $(python3 -c "print(round($(date +%s.%N) - $start, 1))") s wall"
+  tail -5 "$out/table2_sweep.log"
+  (cd "$t2" && tar czf "$out/table2_population.tar.gz" --exclude='checkpoint*' --exclude='model.pt' \
+     --exclude='stdout.log' table2_highway) && ls -la "$out/table2_population.tar.gz"
 fi
 if has pong && [[ -x "$build/mdqn" ]]; then
   # The authors' preset, cut to what the lease allows: MDQN_PONG_STEPS steps inside MDQN_PONG_SECONDS.

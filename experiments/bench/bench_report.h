@@ -41,6 +41,13 @@ struct BenchOptions {
   std::string model;     ///< --model KIND for the train benchmark ("" = every kind)
   bool vs_python = false;///< also run the Python reference in the same invocation and print ratios
   std::string device = "cpu";  ///< --device for the scan benchmark: cpu, or cuda (bench_scan_cuda.cpp)
+  // `mdqn bench population` (bench_population.cpp):
+  std::vector<int64_t> members;  ///< --members: population sizes P ({} = the device's default set)
+  bool graph = false;            ///< --graph: CUDA-graph updates and acting (device cuda)
+  int64_t steps = 0;             ///< --steps: timed env steps after learning starts (0 = default)
+  int threads = 0;               ///< --threads of the population process (run.threads; 0 = every core)
+  int64_t separate_max = 15;     ///< --separate-max: largest P also run as P separate processes
+  int64_t seed = 0;              ///< --seed of a --child run
 };
 
 /// Times `fn` `repeats` times after `warmup` calls; returns a row in milliseconds.

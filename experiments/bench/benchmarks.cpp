@@ -14,6 +14,10 @@ const std::vector<Benchmark>& benchmarks() {
       {"train", "DQN updates/s and env steps/s per encoder (--vs-python: ratio to the PyTorch reference)", bench_train},
       {"train-cuda", "DQN updates/s on the GPU per encoder, eager vs CUDA-graph update (skips without one)",
        bench_train_cuda},
+      {"population",
+       "aggregate env steps/s of population training (one update per step) per encoder and P, vs P separate "
+       "processes at the same time (--device, --graph, --members, --steps, --threads)",
+       bench_population},
   };
   return all;
 }

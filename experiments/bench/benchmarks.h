@@ -30,5 +30,10 @@ std::vector<BenchReport> bench_replay(const BenchOptions& o);
 std::vector<BenchReport> bench_train(const BenchOptions& o);
 /// DQN updates/s on the GPU, eager vs CUDA-graph update; experiments/bench/bench_train_cuda.cpp.
 std::vector<BenchReport> bench_train_cuda(const BenchOptions& o);
+/// Aggregate env steps/s of population training vs P separate processes; bench_population.cpp.
+std::vector<BenchReport> bench_population(const BenchOptions& o);
+/// One single run of the separate-processes side of bench_population (its `--child` mode): prints
+/// "ready" once its replay is filled, waits for a line on stdin, then prints "result STEPS SECONDS".
+int bench_population_child(const BenchOptions& o);
 
 }  // namespace mdqn::experiments

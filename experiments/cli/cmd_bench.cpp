@@ -19,11 +19,49 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     c->add_option("--model", options.model, "encoder kind for the train and train-cuda benchmarks: dqn, lstm, transformer, mamba")
         ->check(CLI::IsMember(models::kEncoderKinds));
     c->add_flag("--vs-python", options.vs_python, "also run the Python reference in this invocation and print ratios");
-    c->add_option("--device", options.device, "device for the scan benchmark")->check(CLI::IsMember({"cpu", "cuda"}));
+    c->add_option("--device", options.device, "device for the scan and population benchmarks")
+        ->check(CLI::IsMember({"cpu", "cuda"}));
+  };
+  auto add_population = [](CLI::App* c) {
+    c->add_option("--members", options.members, "population sizes P, e.g. --members 1,5,15,60 (default: 1,5,15 on "
+                                                "the CPU, 1,5,15,60 on CUDA)")
+        ->delimiter(',')
+        ->check(CLI::Range(int64_t{1}, int64_t{4096}));
+    c->add_flag("--graph", options.graph, "CUDA graphs for the updates and the acting forward (--device cuda)");
+    c->add_option("--steps", options.steps, "timed env steps after learning starts (default: 60 CPU, 300 CUDA)")
+        ->check(CLI::Range(int64_t{1}, int64_t{10000000}));
+    c->add_option("--threads", options.threads,
+                  "intra-op threads of the population process (run.threads; its env steps use them too; default: "
+                  "every core); the separate processes get one each")
+        ->check(CLI::Range(1, 1024));
+    c->add_option("--separate-max", options.separate_max,
+                  "largest P also run as P separate processes (each holds a LibTorch, ~0.3 GB of memory)")
+        ->check(CLI::Range(int64_t{0}, int64_t{4096}));
   };
   for (const Benchmark& b : benchmarks()) {
     auto* c = bench->add_subcommand(b.name, b.description);
     add_common(c);
+    if (b.name == "population") {
+      add_population(c);
+      static bool child = false;
+      c->add_flag("--child", child, "one run of the separate-processes side (used by the benchmark itself)")
+          ->group("");  // hidden
+      c->add_option("--seed", options.seed, "seed of a --child run")->group("");
+      c->preparse_callback([](size_t) { child = false; });
+      c->callback([&exit_code, &b] {
+        if (options.graph && options.device != "cuda")
+          throw std::invalid_argument("bench population: --graph needs --device cuda");
+        if (child) {
+          exit_code = bench_population_child(options);
+          return;
+        }
+        const auto reports = b.run(options);
+        for (const auto& r : reports) print_report(r);
+        if (!json.empty()) write_json(reports, json);
+        exit_code = kExitOk;
+      });
+      continue;
+    }
     c->callback([&exit_code, &b] {
       const auto reports = b.run(options);
       for (const auto& r : reports) print_report(r);
@@ -31,7 +69,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
       exit_code = kExitOk;
     });
   }
-  auto* all = bench->add_subcommand("all", "run every benchmark (blas, scan, replay, env, train as built)");
+  auto* all = bench->add_subcommand("all", "run every benchmark (blas, scan, replay, env, train, population as built)");
   add_common(all);
   all->callback([&exit_code] {
     std::vector<BenchReport> reports;
