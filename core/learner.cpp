@@ -35,8 +35,13 @@ class LayoutContractFilter : public c10::WarningHandler {
 };
 
 void filter_layout_contract_warning() {
-  static LayoutContractFilter filter(c10::Warning::get_warning_handler());
-  static const bool installed = (c10::Warning::set_warning_handler(&filter), true);
+#if TORCH_VERSION_MAJOR >= 2
+  namespace handlers = c10::WarningUtils;
+#else
+  namespace handlers = c10::Warning;
+#endif
+  static LayoutContractFilter filter(handlers::get_warning_handler());
+  static const bool installed = (handlers::set_warning_handler(&filter), true);
   (void)installed;
 }
 

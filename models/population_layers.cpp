@@ -13,17 +13,23 @@ void require_positive(const char* layer, const char* what, int64_t v) {
   if (v < 1) throw std::invalid_argument(std::string(layer) + ": " + what + " must be >= 1, got " + std::to_string(v));
 }
 
-// (P, ..., F) -> (P, rows, F) without a copy when the leading dims merge (they do for every caller).
-torch::Tensor as_rows(const torch::Tensor& x, int64_t features, const char* who) {
-  TORCH_CHECK(x.dim() >= 2 && x.size(-1) == features, who, ": input must have shape (P, ..., ", features, "), got ",
-              x.sizes());
-  return x.reshape({x.size(0), -1, features});
-}
-
 std::vector<int64_t> with_last(c10::IntArrayRef sizes, int64_t last) {
   std::vector<int64_t> s(sizes.begin(), sizes.end());
   s.back() = last;
   return s;
+}
+
+// (P, ..., F) -> (P, rows, F) without a copy when the leading dims merge (they do for every caller).
+// A (P, rows, F) input is used as it is: at RL sizes each view op is host time in every step.
+torch::Tensor as_rows(const torch::Tensor& x, int64_t features, const char* who) {
+  TORCH_CHECK(x.dim() >= 2 && x.size(-1) == features, who, ": input must have shape (P, ..., ", features, "), got ",
+              x.sizes());
+  return x.dim() == 3 ? x : x.reshape({x.size(0), -1, features});
+}
+
+// The GEMM's (P, rows, out) result in the input's leading shape.
+torch::Tensor like_input(const torch::Tensor& y, const torch::Tensor& x) {
+  return x.dim() == 3 ? y : y.view(with_last(x.sizes(), y.size(-1)));
 }
 
 }  // namespace
@@ -52,7 +58,7 @@ torch::Tensor PopLinearImpl::forward(const torch::Tensor& x) {
   const torch::Tensor rows = as_rows(x, in_features(), "PopLinear");
   const torch::Tensor y = bias.defined() ? torch::baddbmm(bias.unsqueeze(1), rows, weight.transpose(1, 2))
                                          : torch::bmm(rows, weight.transpose(1, 2));
-  return y.view(with_last(x.sizes(), out_features()));
+  return like_input(y, x);
 }
 
 torch::Tensor PopLinearImpl::forward_rows(const torch::Tensor& x, int64_t first, int64_t count) {
@@ -62,7 +68,7 @@ torch::Tensor PopLinearImpl::forward_rows(const torch::Tensor& x, int64_t first,
   const torch::Tensor w = weight.narrow(1, first, count).transpose(1, 2);
   const torch::Tensor y = bias.defined() ? torch::baddbmm(bias.narrow(1, first, count).unsqueeze(1), rows, w)
                                          : torch::bmm(rows, w);
-  return y.view(with_last(x.sizes(), count));
+  return like_input(y, x);
 }
 
 PopConv2dImpl::PopConv2dImpl(int64_t members, int64_t in_channels, int64_t out_channels, int64_t kernel,

@@ -67,5 +67,29 @@ contains "bad --model named" "--model: gru not in {dqn,lstm,transformer,mamba}"
 check "bench train-cuda: unknown --env" 2 "$mdqn" bench train-cuda --env nope --quick
 contains "bad --env named" "unknown env id 'nope'"
 
+# Populations (docs/population.md): several CONFIGs train as one population; bad mixes are refused.
+quick="$root/experiments/configs/quick.yaml"
+cfg="$root/experiments/configs/highway.yaml"
+tiny=(--set run.total_steps=60 --set agent.learning_starts=30 --set agent.batch_size=8 --set run.eval_episodes=1
+      --set run.checkpoint_every=0 --set run.summary_from_step=0 --set model.encoder=dqn --set run.out_dir="$tmp/pop")
+check "train: one --run-dir for two CONFIGs" 2 "$mdqn" train "$cfg" "$cfg" --run-dir "$tmp/x" "${tiny[@]}"
+contains "run-dir count named" "1 --run-dir for 2 CONFIGs"
+check "train: two CONFIGs into one folder" 2 "$mdqn" train "$cfg" "$cfg" "${tiny[@]}"
+contains "same folder named" "write to the same run directory"
+check "train: a population of two" 0 "$mdqn" train "$cfg" "$cfg" --run-dir "$tmp/p1" --run-dir "$tmp/p2" "${tiny[@]}" --quiet
+contains "population reports both runs" "results: $tmp/p2/summary.json"
+printf 'include: %s\nrun:\n  seed: 7\nagent:\n  gamma: 0.9\n' "$cfg" >"$tmp/other.yaml"
+check "train: incompatible runs are refused" 2 "$mdqn" train "$cfg" "$tmp/other.yaml" --run-dir "$tmp/q1" \
+  --run-dir "$tmp/q2" "${tiny[@]}"
+contains "differing key named" "they differ in agent.gamma: 0.8"
+check "sweep: --population 0" 2 "$mdqn" sweep "$quick" --population 0 --dry-run
+contains "bad --population named" "--population: expected auto, 1 or a population size N >= 1, got '0'"
+check "sweep: --dry-run shows the populations" 0 "$mdqn" sweep "$quick" --dry-run --out "$tmp/sw"
+contains "dry run groups" "9 runs, 0 complete; the rest in 3 process(es) (--population auto):"
+check "sweep: --population 1" 0 "$mdqn" sweep "$quick" --dry-run --out "$tmp/sw" --population 1
+contains "one process per run" "the rest in 9 process(es)"
+check "bench population: --graph needs cuda" 2 "$mdqn" bench population --graph --quick
+contains "graph flag named" "--graph needs --device cuda"
+
 echo "cli checks: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -4,4 +4,5 @@ mdqn_add_test_binary(mdqn_replay_tests mdqn::replay SOURCES
   replay_buffer_test.cpp
   sequence_equivalence_test.cpp
   checkpoint_test.cpp
+  population_batch_test.cpp
 )
