@@ -16,6 +16,7 @@ void decode(ConfigReader& r, replay::ReplayConfig& c) {
   r.read("n_step", c.n_step, int_range(1, 1000));
   r.read("bootstrap_truncated", c.bootstrap_truncated);
   r.read_choice("obs_dtype", c.obs_dtype, {"float32", "uint8"});
+  r.read("device_storage", c.device_storage);
 }
 
 void emit(YAML::Emitter& out, const replay::ReplayConfig& c) {
@@ -32,6 +33,7 @@ void emit(YAML::Emitter& out, const replay::ReplayConfig& c) {
   out << YAML::Key << "n_step" << YAML::Value << c.n_step;
   out << YAML::Key << "bootstrap_truncated" << YAML::Value << c.bootstrap_truncated;
   out << YAML::Key << "obs_dtype" << YAML::Value << c.obs_dtype;
+  out << YAML::Key << "device_storage" << YAML::Value << c.device_storage;
   out << YAML::EndMap;
 }
 

@@ -3,6 +3,7 @@
 add_library(mdqn_replay
   batch_blocks.cpp
   binary_io.cpp
+  device_observations.cpp
   population_batch.cpp
   replay_buffer.cpp
   sampler.cpp

@@ -71,13 +71,14 @@ SequenceStore::Options store_options(const ReplayConfig& c, const std::vector<in
 }  // namespace
 
 ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length,
-                           double gamma, uint64_t seed)
+                           double gamma, uint64_t seed, torch::Device storage_device)
     : cfg_(cfg),
       obs_shape_(std::move(obs_shape)),
       sequence_length_(sequence_length),
       gamma_(gamma),
       store_(store_options(cfg, obs_shape_, sequence_length, gamma)),
-      rng_(seed) {
+      rng_(seed),
+      storage_device_(storage_device) {
   uint8_ = cfg.obs_dtype == "uint8";
   elem_bytes_ = uint8_ ? 1 : 4;
   for (int64_t d : obs_shape_) obs_elems_ *= d;
@@ -92,6 +93,15 @@ ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg, std::vector<int64_t> obs_sha
     sampler_ = std::make_unique<PrioritizedSampler>(cfg.capacity, p);
   }
   if (uint8_) convert_.resize(static_cast<size_t>(obs_elems_));
+  if (cfg.device_storage) {
+    if (storage_device.is_cuda() && !torch::cuda::is_available())
+      bad("storage_device", "a device this LibTorch sees", "'" + storage_device.str() + "' (no CUDA device)");
+    device_obs_ = std::make_unique<DeviceObservations>(store_, storage_device, uint8_ ? torch::kUInt8 : torch::kFloat32,
+                                                       obs_elems_);
+    // The device the copy landed on, with its index ("cuda" becomes "cuda:0"), so that buffers on
+    // one device compare equal however it was named.
+    storage_device_ = device_obs_->device();
+  }
 }
 
 ReplayBuffer::~ReplayBuffer() = default;
@@ -125,8 +135,13 @@ void ReplayBuffer::apply(const ReadyRange& ready) {
   }
 }
 
+void ReplayBuffer::note_written() {
+  if (device_obs_) device_obs_->note(store_, store_.last_written_row());
+}
+
 void ReplayBuffer::begin_episode(const std::vector<float>& first_obs) {
   apply(store_.begin_episode(to_storage(first_obs, "begin_episode")));
+  note_written();
 }
 
 void ReplayBuffer::begin_episode_frame(const std::vector<uint8_t>& first_frame) {
@@ -135,6 +150,7 @@ void ReplayBuffer::begin_episode_frame(const std::vector<uint8_t>& first_frame) 
         "ReplayBuffer::begin_episode_frame: uint8 frames need cfg.obs_dtype 'uint8', got 'float32'");
   check_size(first_frame.size(), "begin_episode");
   apply(store_.begin_episode(first_frame.data()));
+  note_written();
 }
 
 void ReplayBuffer::add(int64_t action, double reward, const std::vector<float>& next_obs, bool terminated,
@@ -147,6 +163,7 @@ void ReplayBuffer::add(int64_t action, double reward, const std::vector<float>& 
   const int64_t next_slot = store_.total_added() % cfg_.capacity;
   if (store_.episode_open()) sampler_->clear(next_slot);
   apply(store_.add(action, reward, data, terminated, truncated, &slot));
+  note_written();
 }
 
 void ReplayBuffer::add_frame(int64_t action, double reward, const std::vector<uint8_t>& next_frame, bool terminated,
@@ -160,6 +177,7 @@ void ReplayBuffer::add_frame(int64_t action, double reward, const std::vector<ui
   const int64_t next_slot = store_.total_added() % cfg_.capacity;
   if (store_.episode_open()) sampler_->clear(next_slot);
   apply(store_.add(action, reward, next_frame.data(), terminated, truncated, &slot));
+  note_written();
 }
 
 int64_t ReplayBuffer::size() const { return sampler_->size(); }
@@ -175,8 +193,11 @@ Batch ReplayBuffer::assemble(const int64_t* slots, const float* weights, int64_t
 
 void ReplayBuffer::write_rows(const int64_t* slots, const float* weights, int64_t n, const BatchSlice& out) const {
   const int64_t seq_bytes = sequence_length_ * obs_elems_ * elem_bytes_;
+  const int64_t T = sequence_length_;
   for (int64_t i = 0; i < n; ++i) {
-    const SequenceStore::Row row = store_.write_row(slots[i], out.obs + i * seq_bytes, out.next_obs + i * seq_bytes);
+    const SequenceStore::Row row =
+        out.obs_rows ? store_.row_sources(slots[i], out.obs_rows + i * T, out.next_rows + i * T)
+                     : store_.write_row(slots[i], out.obs + i * seq_bytes, out.next_obs + i * seq_bytes);
     out.actions[i] = row.action;
     out.rewards[i] = row.ret;
     out.bootstrap[i] = row.bootstrap;
@@ -195,6 +216,8 @@ void ReplayBuffer::check_sample(int64_t batch_size, double beta) const {
 
 void ReplayBuffer::sample_into(int64_t batch_size, double beta, const BatchSlice& out) {
   check_sample(batch_size, beta);
+  if (out.obs_rows && !device_obs_)
+    throw std::logic_error("ReplayBuffer::sample_into: source rows need cfg.device_storage");
   // The slots and weights are drawn straight into the slice, which the rows then read back.
   sampler_->sample(batch_size, beta, rng_, out.indices, out.weights);
   write_rows(out.indices, out.weights, batch_size, out);
@@ -202,10 +225,55 @@ void ReplayBuffer::sample_into(int64_t batch_size, double beta, const BatchSlice
 
 Batch ReplayBuffer::sample(int64_t batch_size, double beta, const torch::Device& device) {
   check_sample(batch_size, beta);
+  if (device_obs_) return sample_on_device(batch_size, beta, device);
   std::vector<int64_t> slots(static_cast<size_t>(batch_size));
   weight_scratch_.resize(static_cast<size_t>(batch_size));
   sampler_->sample(batch_size, beta, rng_, slots.data(), weight_scratch_.data());
   return assemble(slots.data(), weight_scratch_.data(), batch_size, device);
+}
+
+Batch ReplayBuffer::sample_on_device(int64_t batch_size, double beta, const torch::Device& device) {
+  // The same draws as the host path (sampler, then rows), with row numbers in place of the bytes.
+  // One copy carries the rows noted since the last flush and the batch's own block; s_t and
+  // s_{t+k} are one gather, since their source rows are adjacent in the block.
+  const SourceBlock host({batch_size}, sequence_length_, device_flush_bytes(), storage_device_.is_cuda());
+  pack_device_flush(host.prefix());
+  Batch b;
+  b.indices.resize(static_cast<size_t>(batch_size));
+  const BatchSlice out = host.slice(0, b.indices.data());
+  sampler_->sample(batch_size, beta, rng_, out.indices, out.weights);
+  write_rows(out.indices, out.weights, batch_size, out);
+  const SourceBlock on = host.to(storage_device_);
+  unpack_device_flush(on.prefix_tensor());
+  on.columns(b);
+  std::vector<int64_t> shape = {2, batch_size, sequence_length_};
+  shape.insert(shape.end(), obs_shape_.begin(), obs_shape_.end());
+  const torch::Tensor pair = torch::empty(
+      shape, torch::TensorOptions().dtype(uint8_ ? torch::kUInt8 : torch::kFloat32).device(storage_device_));
+  gather_device(on.sources().view(-1), pair.view({-1, obs_elems_}));
+  b.obs = pair[0];
+  b.next_obs = pair[1];
+  if (device != storage_device_) move_batch(b, device);
+  return b;
+}
+
+void ReplayBuffer::flush_device() {
+  if (device_obs_) device_obs_->flush(store_);
+}
+
+int64_t ReplayBuffer::device_flush_bytes() { return device_obs_ ? device_obs_->prepare(store_) : 0; }
+
+void ReplayBuffer::pack_device_flush(uint8_t* dst) const {
+  if (device_obs_) device_obs_->pack(store_, dst);
+}
+
+void ReplayBuffer::unpack_device_flush(const torch::Tensor& packed) {
+  if (device_obs_) device_obs_->unpack(packed);
+}
+
+void ReplayBuffer::gather_device(const torch::Tensor& rows, torch::Tensor out) const {
+  if (!device_obs_) throw std::logic_error("ReplayBuffer::gather_device: needs cfg.device_storage");
+  device_obs_->gather_into(rows, std::move(out));
 }
 
 Batch ReplayBuffer::gather(const std::vector<int64_t>& indices, const torch::Device& device) const {
@@ -284,6 +352,8 @@ void ReplayBuffer::load(const std::string& path) {
   store_.load(r);
   sampler_->load(r);
   rng_ = rng;
+  // The file holds the host rows only: the device copy is rebuilt from them.
+  if (device_obs_) device_obs_->rebuild(store_);
 }
 
 std::vector<std::pair<std::string, size_t>> ReplayBuffer::resident_parts() const {
@@ -294,6 +364,11 @@ std::vector<std::pair<std::string, size_t>> ReplayBuffer::resident_parts() const
                      convert_.capacity() + weight_scratch_.capacity() * sizeof(float));
   // The batch blocks kept for reuse are the buffer's memory too (sized by the batch, not by N).
   parts.emplace_back("batch blocks kept for reuse", blocks_.bytes());
+  if (device_obs_) {
+    // On storage_device() (host memory only when that is the CPU), on top of the host ring above.
+    parts.emplace_back("device observation copy", device_obs_->bytes());
+    parts.emplace_back("device copy: rows noted for the next flush", device_obs_->noted_bytes());
+  }
   return parts;
 }
 
@@ -314,6 +389,13 @@ BatchSlice host_slice(Batch& b, int64_t row0) {
   s.weights = b.weights.data_ptr<float>() + row0;
   s.indices = b.indices.data() + row0;
   return s;
+}
+
+void move_batch(Batch& b, const torch::Device& device) {
+  // Asynchronous only towards a device: a tensor copied to the host must be readable on return.
+  const bool non_blocking = !device.is_cpu();
+  for (torch::Tensor* t : {&b.obs, &b.next_obs, &b.actions, &b.rewards, &b.bootstrap, &b.weights})
+    if (t->defined()) *t = t->to(device, non_blocking);
 }
 
 double annealed_beta(double beta0, int64_t step, int64_t total_steps) {

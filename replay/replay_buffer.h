@@ -10,6 +10,7 @@
 #include <torch/torch.h>
 
 #include "replay/batch_blocks.h"
+#include "replay/device_observations.h"
 #include "replay/replay_config.h"
 #include "replay/rng.h"
 #include "replay/sampler.h"
@@ -32,10 +33,13 @@ struct Batch {
 
 /// Host memory that one member's sampled rows are written into (a slice of a population batch, or a
 /// whole single batch): obs and next_obs take B * T * obs_bytes bytes each, row by row; the others B
-/// values each.
+/// values each. A batch gathered from device storage sets obs_rows and next_rows instead (B * T
+/// rows of the device observation copy each, SequenceStore::obs_rows numbering).
 struct BatchSlice {
   uint8_t* obs = nullptr;
   uint8_t* next_obs = nullptr;
+  int64_t* obs_rows = nullptr;
+  int64_t* next_rows = nullptr;
   int64_t* actions = nullptr;
   float* rewards = nullptr;
   float* bootstrap = nullptr;
@@ -63,10 +67,11 @@ Batch random_batch(int64_t B, int64_t T, const std::vector<int64_t>& obs_shape, 
 class ReplayBuffer {
  public:
   /// cfg: see ReplayConfig; obs_shape: shape of one observation (all dims >= 1); sequence_length:
-  /// T >= 1; gamma in [0, 1] (n-step discount); seed: sampling RNG. Bad values throw
-  /// std::invalid_argument naming the argument.
+  /// T >= 1; gamma in [0, 1] (n-step discount); seed: sampling RNG; storage_device: where the
+  /// observation copy of cfg.device_storage lives (the training device; unused without it). Bad
+  /// values throw std::invalid_argument naming the argument.
   ReplayBuffer(const ReplayConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length, double gamma,
-               uint64_t seed);
+               uint64_t seed, torch::Device storage_device = torch::kCPU);
   ~ReplayBuffer();
   ReplayBuffer(const ReplayBuffer&) = delete;
   ReplayBuffer& operator=(const ReplayBuffer&) = delete;
@@ -92,11 +97,34 @@ class ReplayBuffer {
 
   /// Samples batch_size transitions (with replacement) and their IS weights. batch_size must be in
   /// [1, size()], beta in [0, 1]. On a CUDA device, rows are assembled in pinned host memory and
-  /// copied asynchronously.
+  /// copied asynchronously. With device storage, the observations are gathered on
+  /// storage_device() instead and only row numbers and the small columns cross (the batch is then
+  /// moved to `device` if that is another one); the batch is the same either way.
   Batch sample(int64_t batch_size, double beta, const torch::Device& device = torch::kCPU);
   /// sample()'s draws written into caller-provided host memory (the population batch assembles its
-  /// members' slices this way, in parallel: each buffer draws from its own generator).
+  /// members' slices this way, in parallel: each buffer draws from its own generator). A slice with
+  /// obs_rows set gets source rows for gather_device() instead of observations (device storage only).
   void sample_into(int64_t batch_size, double beta, const BatchSlice& out);
+
+  /// Whether the observations are also kept on storage_device() (cfg.device_storage).
+  bool device_storage() const { return device_obs_ != nullptr; }
+  /// The device of the copy, with its index ("cuda:0" for "cuda"); the constructor's argument
+  /// without device storage.
+  const torch::Device& storage_device() const { return storage_device_; }
+  /// Brings the device copy up to date with the observations added since the last call (one copy and
+  /// one index_copy_ when there are any). No-op without device storage.
+  void flush_device();
+  /// flush_device() in steps, for a caller that ships the rows in a block of its own (the
+  /// population batch, in its sample's block): the bytes they take (after any rare bulk transfer),
+  /// writing them to host memory, and applying them once they are on storage_device(). See
+  /// DeviceObservations; 0 bytes and no-ops without device storage.
+  int64_t device_flush_bytes();
+  void pack_device_flush(uint8_t* dst) const;
+  void unpack_device_flush(const torch::Tensor& packed);
+  /// Gathers the device copy's rows `rows` (int64 on storage_device(), as sample_into wrote them)
+  /// into `out`, a contiguous (rows.numel(), obs elements) tensor of the obs dtype on
+  /// storage_device(). The rows added since the last flush must have been applied.
+  void gather_device(const torch::Tensor& rows, torch::Tensor out) const;
   /// Bytes of one stored observation (4 per element for float32 storage, 1 for uint8).
   int64_t obs_bytes() const { return obs_elems_ * elem_bytes_; }
   /// The batch of the given slots (weights 1), e.g. to inspect stored sequences.
@@ -128,6 +156,8 @@ class ReplayBuffer {
   void check_size(size_t n, const char* who) const;
   void apply(const ReadyRange& ready);
   Batch assemble(const int64_t* slots, const float* weights, int64_t n, const torch::Device& device) const;
+  Batch sample_on_device(int64_t batch_size, double beta, const torch::Device& device);
+  void note_written();
   void write_rows(const int64_t* slots, const float* weights, int64_t n, const BatchSlice& out) const;
   void check_sample(int64_t batch_size, double beta) const;
   std::string fingerprint() const;
@@ -146,7 +176,12 @@ class ReplayBuffer {
   std::vector<float> weight_scratch_;
   // Batch blocks of the last assemble(), reused once the caller has dropped that batch.
   mutable BatchBlocks blocks_;
+  torch::Device storage_device_;
+  std::unique_ptr<DeviceObservations> device_obs_;  // null without device storage
 };
+
+/// The batch's tensors moved to `device` (a no-op for those already there).
+void move_batch(Batch& b, const torch::Device& device);
 
 /// beta annealed linearly from beta0 at step 0 to 1 at total_steps (then held at 1).
 double annealed_beta(double beta0, int64_t step, int64_t total_steps);

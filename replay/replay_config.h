@@ -27,6 +27,10 @@ struct ReplayConfig {
   /// Element type of the stored observations: "float32" (vectors) or "uint8" (pixel frames, values
   /// 0..255; batches then come out as uint8 and the network scales them).
   std::string obs_dtype = "float32";
+  /// Also keep the observations in a tensor on the training device and gather batches there, so
+  /// that only row numbers cross per sample (the host ring stays: checkpoints read it). Costs the
+  /// observation memory once more on that device; on the CPU it is the same gather in host memory.
+  bool device_storage = false;
 };
 
 }  // namespace mdqn::replay

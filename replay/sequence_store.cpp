@@ -82,15 +82,17 @@ void SequenceStore::push_first(int64_t g0, const uint8_t* obs) {
     first_key_.swap(keys);
     first_obs_.swap(data);
     first_head_ = 0;
+    ++first_version_;
   }
   const int64_t n = static_cast<int64_t>(first_key_.size());
   const int64_t at = (first_head_ + first_count_) % n;
   first_key_[at] = g0;
   std::memcpy(&first_obs_[at * opt_.obs_bytes], obs, opt_.obs_bytes);
+  last_written_ = ring_slots_ + 1 + at;
   ++first_count_;
 }
 
-const uint8_t* SequenceStore::first_obs(int64_t g0) const {
+int64_t SequenceStore::first_index(int64_t g0) const {
   // Keys ascend from the head: binary search over the logical positions.
   const int64_t n = static_cast<int64_t>(first_key_.size());
   int64_t lo = 0, hi = first_count_;
@@ -106,7 +108,7 @@ const uint8_t* SequenceStore::first_obs(int64_t g0) const {
   if (lo == first_count_ || first_key_[at] != g0)
     throw std::logic_error("SequenceStore: no first observation for the episode starting at transition " +
                            std::to_string(g0));
-  return &first_obs_[at * opt_.obs_bytes];
+  return at;
 }
 
 ReadyRange SequenceStore::begin_episode(const uint8_t* first_obs) {
@@ -115,6 +117,7 @@ ReadyRange SequenceStore::begin_episode(const uint8_t* first_obs) {
     // An episode that never got a transition is simply restarted in place (newest entry).
     const int64_t at = (first_head_ + first_count_ - 1) % static_cast<int64_t>(first_key_.size());
     std::memcpy(&first_obs_[at * opt_.obs_bytes], first_obs, opt_.obs_bytes);
+    last_written_ = ring_slots_ + 1 + at;
     return released;
   }
   if (open_) {
@@ -141,6 +144,7 @@ ReadyRange SequenceStore::add(int64_t action, double reward, const uint8_t* next
   last_slot_ = s;
   last_ring_ = g % ring_slots_;
   std::memcpy(&obs_ring_[last_ring_ * opt_.obs_bytes], next_obs, opt_.obs_bytes);
+  last_written_ = last_ring_;
   set_action(s, action);
   reward_[s] = static_cast<float>(reward);
   set_flags(g, static_cast<uint8_t>((terminated ? kTerminated : 0) | (truncated ? kTruncated : 0) |
@@ -195,57 +199,101 @@ SequenceStore::Row SequenceStore::row_of(int64_t g, int64_t s, int64_t r) const 
   return row;
 }
 
-SequenceStore::Row SequenceStore::write_row(int64_t slot, uint8_t* obs, uint8_t* next) const {
-  int64_t g, r0;
-  locate(slot, &g, &r0);
-  const Row row = row_of(g, slot, r0);
+SequenceStore::Row SequenceStore::locate_row(int64_t slot, int64_t* g, int64_t* r, int64_t* t) const {
+  locate(slot, g, r);
+  const Row row = row_of(*g, slot, *r);
   // t is needed exactly only when t < W (then o_0 or padding enters a window); W stands for "W or
   // more". The flags of g-W+1..g are never overwritten (flag ring of N+W).
-  int64_t t = window_;
-  for (int64_t i = 0, r = r0; i < window_ && i <= g; ++i) {
-    if (flags_at(r) & kFirst) {
-      t = i;
+  *t = window_;
+  for (int64_t i = 0, q = *r; i < window_ && i <= *g; ++i) {
+    if (flags_at(q) & kFirst) {
+      *t = i;
       break;
     }
-    r = r == 0 ? ring_slots_ - 1 : r - 1;
+    q = q == 0 ? ring_slots_ - 1 : q - 1;
   }
-  write_window(g, r0, t, 0, obs);
-  write_window(g, r0, t, row.k, next);
   return row;
 }
 
-void SequenceStore::write_window(int64_t g, int64_t r, int64_t t, int64_t m, uint8_t* dst) const {
+SequenceStore::Row SequenceStore::write_row(int64_t slot, uint8_t* obs, uint8_t* next) const {
+  int64_t g, r, t;
+  const Row row = locate_row(slot, &g, &r, &t);
+  write_window(window(g, r, t, 0), obs);
+  write_window(window(g, r, t, row.k), next);
+  return row;
+}
+
+SequenceStore::Row SequenceStore::row_sources(int64_t slot, int64_t* obs, int64_t* next) const {
+  int64_t g, r, t;
+  const Row row = locate_row(slot, &g, &r, &t);
+  window_sources(window(g, r, t, 0), obs);
+  window_sources(window(g, r, t, row.k), next);
+  return row;
+}
+
+SequenceStore::Window SequenceStore::window(int64_t g, int64_t r, int64_t t, int64_t m) const {
   // The window ends at o_j, j = t + m. Observation o_i (i >= 1) lies at ring slot g - t + i - 1,
   // which for the window's positions does not depend on t: slot g - 1 + m - (T - 1) + p, i.e. ring
   // position r + that offset (r = g mod (N+W); the offset is within one ring length either way).
   auto wrap = [&](int64_t x) { return x < 0 ? x + ring_slots_ : x >= ring_slots_ ? x - ring_slots_ : x; };
-  const int64_t ob = opt_.obs_bytes;
   const int64_t T = opt_.sequence_length;
   const int64_t j = t + m;
+  Window w;
+  w.g0 = g - t;
   if (window_ == 1) {
-    const uint8_t* src = j == 0 ? first_obs(g - t) : &obs_ring_[wrap(r - 1 + m) * ob];
-    for (int64_t p = 0; p < T; ++p) std::memcpy(dst + p * ob, src, ob);
-    return;
+    if (j == 0)
+      w.firsts = T;
+    else
+      w.ring = wrap(r - 1 + m);
+    return w;
   }
-  // Positions 0..pad-1 precede o_0; o_0 itself comes from the first-observation ring; o_1..o_j are
-  // consecutive ring slots, copied as one or two runs (a modulo per observation would dominate).
+  // Positions 0..pad-1 precede o_0; o_0 itself is at position pad (and before it when repeating).
   const int64_t pad = std::max<int64_t>(0, T - 1 - j);
-  int64_t p = 0;
-  if (pad > 0 && opt_.padding == Padding::kZero) {
-    std::memset(dst, 0, pad * ob);
-    p = pad;
-  }
-  if (j <= T - 1) {  // o_0 is in the window, at position pad (and before it when repeating)
-    const uint8_t* first = first_obs(g - t);
-    for (; p <= pad; ++p) std::memcpy(dst + p * ob, first, ob);
+  if (pad > 0 && opt_.padding == Padding::kZero) w.zeros = pad;
+  if (j <= T - 1) w.firsts = pad + 1 - w.zeros;
+  const int64_t p = w.zeros + w.firsts;
+  if (p < T) w.ring = wrap(r - 1 + m - (T - 1) + p);
+  return w;
+}
+
+void SequenceStore::write_window(const Window& w, uint8_t* dst) const {
+  const int64_t ob = opt_.obs_bytes;
+  const int64_t T = opt_.sequence_length;
+  std::memset(dst, 0, w.zeros * ob);
+  int64_t p = w.zeros;
+  if (w.firsts > 0) {
+    const uint8_t* first = &first_obs_[first_index(w.g0) * ob];
+    for (; p < w.zeros + w.firsts; ++p) std::memcpy(dst + p * ob, first, ob);
   }
   if (p >= T) return;
+  const uint8_t* src = &obs_ring_[w.ring * ob];
+  if (window_ == 1) {
+    for (; p < T; ++p) std::memcpy(dst + p * ob, src, ob);
+    return;
+  }
+  // o_1..o_j are consecutive ring slots, copied as one or two runs (a modulo per observation would
+  // dominate).
   int64_t count = T - p;
-  const int64_t ring = wrap(r - 1 + m - (T - 1) + p);
-  const int64_t run = std::min(count, ring_slots_ - ring);
-  std::memcpy(dst + p * ob, &obs_ring_[ring * ob], run * ob);
+  const int64_t run = std::min(count, ring_slots_ - w.ring);
+  std::memcpy(dst + p * ob, src, run * ob);
   count -= run;
   if (count > 0) std::memcpy(dst + (p + run) * ob, obs_ring_.data(), count * ob);
+}
+
+void SequenceStore::window_sources(const Window& w, int64_t* dst) const {
+  const int64_t T = opt_.sequence_length;
+  int64_t p = 0;
+  for (; p < w.zeros; ++p) dst[p] = zero_row();
+  if (w.firsts > 0) {
+    const int64_t first = ring_slots_ + 1 + first_index(w.g0);
+    for (; p < w.zeros + w.firsts; ++p) dst[p] = first;
+  }
+  const int64_t step = window_ == 1 ? 0 : 1;
+  for (int64_t ring = w.ring; p < T; ++p) {
+    dst[p] = ring;
+    ring += step;
+    if (ring == ring_slots_) ring = 0;
+  }
 }
 
 std::vector<std::pair<std::string, size_t>> SequenceStore::resident_parts() const {
@@ -309,6 +357,7 @@ void SequenceStore::load(BinaryReader& r) {
   first_obs_.assign(static_cast<size_t>(slots * opt_.obs_bytes), 0);
   std::copy(keys.begin(), keys.end(), first_key_.begin());
   std::copy(data.begin(), data.end(), first_obs_.begin());
+  ++first_version_;
 }
 
 }  // namespace mdqn::replay

@@ -73,6 +73,27 @@ class SequenceStore {
   /// Writes the T x obs_bytes bytes of s_t to `obs` and of s_{t+k} to `next` for the transition in
   /// `slot`, and returns its row data. Precondition: the slot holds a ready transition.
   Row write_row(int64_t slot, uint8_t* obs, uint8_t* next) const;
+  /// write_row() with, instead of the bytes, the observation row (see obs_rows()) of each of the T
+  /// positions of s_t in `obs` and of s_{t+k} in `next`.
+  Row row_sources(int64_t slot, int64_t* obs, int64_t* next) const;
+
+  /// Observation rows: one numbering of every stored observation, for a copy kept elsewhere (the
+  /// device copy, replay/device_observations.h). Rows [0, N+W) are the ring positions, row N+W
+  /// stands for zeros (zero padding; it is stored nowhere) and row N+W+1+i is entry i of the
+  /// first-observation ring. The rows of each part are contiguous in host memory (obs_row()).
+  int64_t obs_rows() const { return ring_slots_ + 1 + first_slots(); }
+  int64_t zero_row() const { return ring_slots_; }
+  int64_t first_slots() const { return static_cast<int64_t>(first_key_.size()); }
+  /// Host bytes of a row other than the zero row.
+  const uint8_t* obs_row(int64_t row) const {
+    return row < ring_slots_ ? &obs_ring_[row * opt_.obs_bytes] : &first_obs_[(row - ring_slots_ - 1) * opt_.obs_bytes];
+  }
+  /// The row the last begin_episode() or add() wrote its observation to.
+  int64_t last_written_row() const { return last_written_; }
+  /// Changes whenever the first-observation rows are renumbered (their ring grew, or load()); a copy
+  /// of them made before is stale then.
+  int64_t first_rows_version() const { return first_version_; }
+  int64_t obs_bytes() const { return opt_.obs_bytes; }
 
   int64_t capacity() const { return opt_.capacity; }
   int64_t stored() const { return added_ < opt_.capacity ? added_ : opt_.capacity; }
@@ -108,8 +129,21 @@ class SequenceStore {
   void set_action(int64_t slot, int64_t action);
   ReadyRange mark_ready(int64_t begin, int64_t end);
   Row row_of(int64_t g, int64_t s, int64_t r) const;
-  void write_window(int64_t g, int64_t r, int64_t t, int64_t m, uint8_t* dst) const;
-  const uint8_t* first_obs(int64_t g0) const;
+  /// The T positions of a window, in order: `zeros` rows of zeros, `firsts` copies of o_0 of the
+  /// episode whose first transition is g0, then ring positions from `ring` on (consecutive and
+  /// wrapping; all `ring` itself in last_state mode).
+  struct Window {
+    int64_t zeros = 0, firsts = 0, g0 = 0, ring = 0;
+  };
+  /// Transition number g, ring position r and step t (capped at W) of the transition in `slot`, with
+  /// its row data.
+  Row locate_row(int64_t slot, int64_t* g, int64_t* r, int64_t* t) const;
+  /// The window ending m observations after o_t of transition g (ring position r, step t).
+  Window window(int64_t g, int64_t r, int64_t t, int64_t m) const;
+  void write_window(const Window& w, uint8_t* dst) const;
+  void window_sources(const Window& w, int64_t* dst) const;
+  /// Index of the episode's entry in the first-observation ring, by its first transition g0.
+  int64_t first_index(int64_t g0) const;
   void push_first(int64_t g0, const uint8_t* obs);
 
   Options opt_;
@@ -129,6 +163,8 @@ class SequenceStore {
   int64_t episodes_ = 0;  // episodes ever begun
   int64_t episode_len_ = 0;
   bool open_ = false;
+  int64_t last_written_ = 0;   // see last_written_row()
+  int64_t first_version_ = 0;  // see first_rows_version()
 };
 
 }  // namespace mdqn::replay

@@ -84,3 +84,16 @@ TEST_CASE("Experiment config: the resolved YAML loads back to the same config", 
   CHECK(b.agent.lr == a.agent.lr);
   CHECK(b.env.options.at("vehicles_count") == "10");
 }
+
+TEST_CASE("Experiment config: replay.device_storage", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto on = dir.write("on.yaml", "replay:\n  device_storage: true\n");
+  const auto c = load_experiment(on);
+  CHECK(c.replay.device_storage);
+  CHECK_FALSE(load_experiment(dir.write("none.yaml", "run: {}\n")).replay.device_storage);
+  CHECK(load_experiment(dir.write("back.yaml", mdqn::core::to_yaml(c))).replay.device_storage);
+  const auto word = dir.write("word.yaml", "run: {}\nreplay:\n  capacity: 500\n  device_storage: yes\n");
+  CHECK(error_of(word) == word + ":4: replay.device_storage: expected true or false, got 'yes'");
+  const auto list = dir.write("list.yaml", "replay:\n  device_storage: [true]\n");
+  CHECK(error_of(list) == list + ":2: replay.device_storage: expected true or false, got a list");
+}
