@@ -24,6 +24,7 @@ add_library(mdqn_core
   run_files.cpp
   sequence_window.cpp
   trainer.cpp
+  worker_pool.cpp
 )
 add_library(mdqn::core ALIAS mdqn_core)
 target_include_directories(mdqn_core PUBLIC ${PROJECT_SOURCE_DIR})

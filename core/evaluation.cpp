@@ -1,7 +1,5 @@
 #include "core/evaluation.h"
 
-#include <ATen/Parallel.h>
-
 #include <limits>
 #include <memory>
 
@@ -50,7 +48,7 @@ struct EvalEpisodes {
 }  // namespace
 
 std::vector<double> evaluate_population(const std::vector<const ExperimentConfig*>& configs, GreedyActor& actor,
-                                        models::QNetwork& net, int64_t episodes) {
+                                        models::QNetwork& net, int64_t episodes, WorkerPool* pool) {
   const size_t P = configs.size();
   if (episodes <= 0) return std::vector<double>(P, std::numeric_limits<double>::quiet_NaN());
   const bool was_training = net->is_training();
@@ -65,10 +63,14 @@ std::vector<double> evaluate_population(const std::vector<const ExperimentConfig
     if (!running) break;
     // Members that finished early still fill their row of the batch; their actions are dropped.
     const std::vector<int64_t> actions = actor.act(windows);
-    at::parallel_for(0, static_cast<int64_t>(P), 1, [&](int64_t m0, int64_t m1) {
-      for (int64_t m = m0; m < m1; ++m)
-        if (runs[m]->done < episodes) runs[m]->step(actions[m], episodes);
-    });
+    const auto step = [&](int64_t m) {
+      if (runs[m]->done < episodes) runs[m]->step(actions[m], episodes);
+    };
+    if (pool) {
+      pool->run(static_cast<int64_t>(P), step);
+    } else {
+      for (size_t m = 0; m < P; ++m) step(static_cast<int64_t>(m));
+    }
   }
   if (was_training) net->train();
   std::vector<double> means;

@@ -10,6 +10,7 @@
 
 #include "core/agent_config.h"
 #include "core/greedy_actor.h"
+#include "core/worker_pool.h"
 #include "models/q_network.h"
 
 namespace mdqn::core {
@@ -20,9 +21,10 @@ inline constexpr uint64_t kTrainStream = 0, kEvalStream = 1;
 
 /// Mean return of `episodes` greedy episodes per member: member m runs on its own env of
 /// configs[m]'s env with episode seeds from configs[m].run.seed, acting by `actor`'s argmax for its
-/// window. `net` (the actor's network) is put in eval mode meanwhile. NaN when episodes <= 0.
+/// window. `net` (the actor's network) is put in eval mode meanwhile; the envs step on `pool` when
+/// given. NaN when episodes <= 0.
 std::vector<double> evaluate_population(const std::vector<const ExperimentConfig*>& configs, GreedyActor& actor,
-                                        models::QNetwork& net, int64_t episodes);
+                                        models::QNetwork& net, int64_t episodes, WorkerPool* pool = nullptr);
 
 /// Greedy evaluation of a one-member network: mean return of `episodes` episodes of its argmax
 /// policy on a fresh env instance (seeds derived from `seed`).

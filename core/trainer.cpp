@@ -1,7 +1,6 @@
 #include "core/trainer.h"
 
-#include <ATen/Parallel.h>
-
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "core/checkpoint.h"
 #include "core/experiment_config.h"
@@ -20,6 +20,7 @@
 #include "core/progress.h"
 #include "core/schedules.h"
 #include "core/sequence_window.h"
+#include "core/worker_pool.h"
 #include "envs/registry.h"
 #include "replay/population_batch.h"
 
@@ -171,14 +172,6 @@ std::string non_finite_message(const Member& m, const UpdateStats& u) {
          "/checkpoint; try a smaller agent.lr or a grad_clip > 0";
 }
 
-// Runs `f(m)` for every member index in parallel on LibTorch's intra-op threads (run.threads).
-template <class F>
-void for_members(size_t P, F&& f) {
-  at::parallel_for(0, static_cast<int64_t>(P), 1, [&](int64_t m0, int64_t m1) {
-    for (int64_t m = m0; m < m1; ++m) f(static_cast<size_t>(m));
-  });
-}
-
 }  // namespace
 
 std::vector<PopulationResult> train_population(const std::vector<PopulationRun>& runs, const PopulationOptions& options) {
@@ -242,7 +235,7 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
     write_file_atomic((fs::path(mb.dir) / "config.yaml").string(), to_yaml(*mb.cfg));
     mb.env = envs::make(mb.cfg->env.id, mb.cfg->env.options);
     mb.buffer = std::make_unique<replay::ReplayBuffer>(mb.cfg->replay, mb.env->observation_shape(), a.sequence_length,
-                                                       a.gamma, mb.seed());
+                                                       a.gamma, mb.seed(), device);
     mb.window = std::make_unique<SequenceWindow>(numel_of(mb.env->observation_shape()), a.sequence_length,
                                                  mb.cfg->replay.padding == "zero");
     mb.st.rng.seed(mb.seed() ^ 0xA5A5A5A5ULL);
@@ -261,6 +254,12 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
   Learner learner(a, clips, online, target, device, c0.run.cuda_graph);
   GreedyActor actor(online, device, c0.run.cuda_graph);
   replay::PopulationBatcher batcher;
+  // The members' env steps, replay sampling and priority updates run on a thread per core (at most
+  // one per member). They never overlap LibTorch's ops, so run.threads (intra-op) does not bound them.
+  const int64_t cores = std::max<int64_t>(c0.run.threads, std::thread::hardware_concurrency());
+  WorkerPool pool(static_cast<int>(std::min<int64_t>(cores, static_cast<int64_t>(P))));
+  const replay::ParallelFor on_pool = [&pool](int64_t n, const std::function<void(int64_t)>& f) { pool.run(n, f); };
+  auto for_members = [&pool, P](const std::function<void(int64_t)>& f) { pool.run(static_cast<int64_t>(P), f); };
   auto parts = [&](size_t m, std::vector<float>* window) {
     return CheckpointParts{online, target, &learner.optimizer(), static_cast<int64_t>(m), members[m].buffer.get(), window};
   };
@@ -307,7 +306,18 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
     return false;
   };
 
+  // Phase timing for benchmarks (PopulationOptions::phases): one clock read per phase when asked.
+  PhaseSeconds* phases = options.phases;
+  auto phase_mark = std::chrono::steady_clock::now();
+  auto lap = [&](double PhaseSeconds::*field) {
+    if (!phases || step < phases->from_step) return;
+    const auto now = std::chrono::steady_clock::now();
+    phases->*field += std::chrono::duration<double>(now - phase_mark).count();
+    phase_mark = now;
+  };
+
   while (step < total && any_alive()) {
+    if (phases) phase_mark = std::chrono::steady_clock::now();
     // ACTOR: uniform actions before learning_starts, then epsilon-greedy on each member's window,
     // every member drawing from its own generator in the single run's order.
     const double eps = epsilon.at(step);
@@ -327,9 +337,11 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
       for (size_t m = 0; m < P; ++m)
         if (members[m].greedy) members[m].action = greedy[m];
     }
-    for_members(P, [&](size_t m) {
+    lap(&PhaseSeconds::act);
+    for_members([&](int64_t m) {
       if (members[m].alive()) members[m].step_env();
     });
+    lap(&PhaseSeconds::env);
     ++step;
     for (Member& mb : members) mb.st.step = step;
 
@@ -339,9 +351,11 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
     for (int64_t g = 0; ready && g < a.gradient_steps; ++g) {
       std::vector<replay::ReplayBuffer*> buffers;
       for (Member& mb : members) buffers.push_back(mb.buffer.get());
-      replay::Batch batch = batcher.sample(buffers, a.batch_size, beta.at(step), device);
+      replay::Batch batch = batcher.sample(buffers, a.batch_size, beta.at(step), device, on_pool);
       if (options.before_update) options.before_update(online, target, members[0].st.updates);
+      lap(&PhaseSeconds::sample);
       const std::vector<UpdateStats> stats = learner.update(batch);
+      lap(&PhaseSeconds::update);
       for (size_t m = 0; m < P; ++m) {
         Member& mb = members[m];
         if (!mb.alive() || stats[m].non_finite.empty()) continue;
@@ -350,7 +364,7 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
         mb.log->error("trainer", mb.cfg->run.name + " stopped: " + mb.error);
         mb.metrics->flush();
       }
-      for_members(P, [&](size_t m) {
+      for_members([&](int64_t m) {
         Member& mb = members[m];
         if (!mb.alive()) return;
         const std::vector<int64_t> idx(batch.indices.begin() + m * a.batch_size,
@@ -360,6 +374,7 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
         ++mb.st.td_count;
         ++mb.st.updates;
       });
+      lap(&PhaseSeconds::priorities);
     }
     if (step % a.target_update == 0) learner.sync_target();
 
@@ -376,7 +391,7 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
     if (options.on_step) options.on_step(step);
 
     if (!baseline && c0.run.eval_every > 0 && step % c0.run.eval_every == 0 && step < total) {
-      const std::vector<double> returns = evaluate_population(member_configs, actor, online, c0.run.eval_episodes);
+      const std::vector<double> returns = evaluate_population(member_configs, actor, online, c0.run.eval_episodes, &pool);
       for (size_t m = 0; m < P; ++m) {
         if (!members[m].alive()) continue;
         members[m].st.last_eval_return = returns[m];
@@ -414,6 +429,8 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
       extra << (P == 1 ? "smoothed return " : "mean smoothed return ") << (n ? sum / double(n) : 0.0) << ", eps " << eps;
       progress.update(step, extra.str());
     }
+    lap(&PhaseSeconds::rest);
+    if (phases && step > phases->from_step) ++phases->steps;
   }
 
   // Final evaluation, model and summary of every run that got to the end.
@@ -428,7 +445,7 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
           mb.cfg->run.eval_episodes, mb.seed());
     }
   } else if (any_alive()) {
-    final_returns = evaluate_population(member_configs, actor, online, c0.run.eval_episodes);
+    final_returns = evaluate_population(member_configs, actor, online, c0.run.eval_episodes, &pool);
   }
   const double wall = elapsed();
   if (options.show_progress) progress.finish(std::to_string(P) + (P == 1 ? " run" : " runs"));

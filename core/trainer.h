@@ -32,6 +32,18 @@ struct PopulationRun {
   std::string dir;
 };
 
+/// Wall seconds of each phase of the population's steps (benchmarks), summed from `from_step` on.
+struct PhaseSeconds {
+  int64_t from_step = 0;
+  double act = 0;         ///< epsilon draws and the batched greedy forward
+  double env = 0;         ///< the envs' steps, replay adds, windows (members in parallel)
+  double sample = 0;      ///< population batch sampled and sent to the device
+  double update = 0;      ///< forward, backward, clip, optimizer step, the host's copy of the numbers
+  double priorities = 0;  ///< priority updates and per-member update bookkeeping
+  double rest = 0;        ///< target syncs, episode ends, evaluation, checkpoints, progress
+  int64_t steps = 0;      ///< steps counted
+};
+
 /// The hooks of TrainOptions with the member index (the run's position in the population).
 struct PopulationOptions {
   bool resume = true;
@@ -42,6 +54,8 @@ struct PopulationOptions {
   std::function<void(int64_t member, int64_t step, const std::vector<float>& window)> on_act;
   /// Called after every env step of the population with the step count (benchmarks time with it).
   std::function<void(int64_t step)> on_step;
+  /// When set, filled with the time each phase of the steps took (mdqn bench population).
+  PhaseSeconds* phases = nullptr;
 };
 
 /// What became of one run of a population.

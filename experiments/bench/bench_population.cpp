@@ -31,7 +31,11 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// The highway preset (experiments/configs/highway.yaml) with `steps` updates after learning starts.
+// Untimed updates before the timed window: the first ones capture the CUDA graphs and initialise
+// cuBLAS / cuDNN, a one-off cost of every run that the steady-state throughput must not carry.
+constexpr int64_t kWarmupSteps = 30;
+
+// The highway preset (experiments/configs/highway.yaml) with kWarmupSteps + `steps` updates.
 core::ExperimentConfig bench_config(const BenchOptions& o, const std::string& model, int64_t seed, int64_t steps) {
   core::ExperimentConfig c;
   c.model.encoder = model;
@@ -40,7 +44,7 @@ core::ExperimentConfig bench_config(const BenchOptions& o, const std::string& mo
   c.run.device = o.device;
   c.run.cuda_graph = o.graph;
   c.run.threads = o.threads;
-  c.run.total_steps = c.agent.learning_starts + steps;
+  c.run.total_steps = c.agent.learning_starts + kWarmupSteps + steps;
   c.run.eval_every = 0;
   c.run.eval_episodes = 0;
   c.run.checkpoint_every = 0;
@@ -52,10 +56,11 @@ core::ExperimentConfig bench_config(const BenchOptions& o, const std::string& mo
 struct Timing {
   int64_t steps = 0;
   double seconds = 0;
+  core::PhaseSeconds phases;  // of the population side
 };
 
 // Trains P runs as one population in a scratch folder and times the steps after learning starts.
-// `at_start` runs (untimed) when every run's replay holds learning_starts transitions.
+// `at_start` runs (untimed) once every run's replay is filled and the first updates are done.
 Timing time_population(const BenchOptions& o, const std::string& model, int64_t P, int64_t steps, int64_t seed0,
                        const std::function<void()>& at_start) {
   const std::string scratch = (fs::temp_directory_path() / ("mdqn-bench-population-" + std::to_string(::getpid()) +
@@ -67,10 +72,13 @@ Timing time_population(const BenchOptions& o, const std::string& model, int64_t 
     const core::ExperimentConfig c = bench_config(o, model, seed0 + m, steps);
     runs.push_back({c, (fs::path(scratch) / c.run.name).string()});
   }
-  const int64_t start = runs[0].config.agent.learning_starts, end = runs[0].config.run.total_steps;
+  const int64_t start = runs[0].config.agent.learning_starts + kWarmupSteps, end = runs[0].config.run.total_steps;
   Clock::time_point t0, t1;
+  Timing t;
+  t.phases.from_step = start;
   core::PopulationOptions opts;
   opts.show_progress = false;
+  opts.phases = &t.phases;
   opts.on_step = [&](int64_t step) {
     if (step == start) {
       if (at_start) at_start();
@@ -80,7 +88,9 @@ Timing time_population(const BenchOptions& o, const std::string& model, int64_t 
   };
   core::train_population(runs, opts);
   core::remove_tree(scratch);
-  return {P * (end - start), std::chrono::duration<double>(t1 - t0).count()};
+  t.steps = P * (end - start);
+  t.seconds = std::chrono::duration<double>(t1 - t0).count();
+  return t;
 }
 
 // One child process of the separate-processes side: `mdqn bench population --child ...`, its stdin
@@ -188,10 +198,13 @@ std::vector<BenchReport> bench_population(const BenchOptions& options) {
                                                                          : std::vector<int64_t>{1, 5, 15};
   const int64_t steps = o.steps > 0 ? o.steps : o.quick ? 20 : cuda ? 300 : 60;
   r.notes.push_back("each row: P runs (seeds 0..P-1, clips 1.0/0.5/0.1) for " + std::to_string(steps) +
-                    " env steps after learning_starts = 200, each step acting, stepping the envs, sampling every "
-                    "run's replay and one update of every run; the replay fill is not timed");
+                    " timed env steps, each acting, stepping the envs, sampling every run's replay and one update of "
+                    "every run; the replay fill (learning_starts = 200) and the first " + std::to_string(kWarmupSteps) +
+                    " updates (graph capture, library initialisation) are not timed");
   r.notes.push_back("population: one process with " + std::to_string(o.threads) +
-                    " intra-op thread(s); separate: the same P runs as P single-run processes of one thread each "
+                    " intra-op thread(s) and its envs, replay sampling and priority updates on min(P, " +
+                    std::to_string(std::thread::hardware_concurrency()) +
+                    " cores) threads; separate: the same P runs as P single-run processes of one thread each "
                     "at the same time on the same device, released together once all have filled their replay; "
                     "aggregate = their steps / the slowest one's time (up to P = " +
                     std::to_string(o.separate_max) + ")");
@@ -201,9 +214,11 @@ std::vector<BenchReport> bench_population(const BenchOptions& options) {
     for (int64_t P : sizes) {
       const bool separate = P <= o.separate_max;
       std::vector<double> pop, sep, ratio;
+      core::PhaseSeconds phases;
       for (int i = 0; i < rounds; ++i) {
         const Timing a = time_population(o, kind, P, steps, 0, nullptr);
         pop.push_back(static_cast<double>(a.steps) / a.seconds);
+        phases = a.phases;
         if (!separate) continue;
         const Timing b = time_separate(o, kind, P, steps);
         sep.push_back(static_cast<double>(b.steps) / b.seconds);
@@ -211,6 +226,16 @@ std::vector<BenchReport> bench_population(const BenchOptions& options) {
       }
       const std::string name = kind + ": P = " + std::to_string(P);
       r.rows.push_back(summary_row(name + ", one population", pop, "env steps/s"));
+      {
+        // Where a population step's time goes (last round), in ms per step.
+        const double n = std::max<double>(1.0, static_cast<double>(phases.steps)) / 1000.0;
+        std::ostringstream p;
+        p.precision(3);
+        p << name << ", ms per population step: act " << phases.act / n << ", envs " << phases.env / n << ", sample "
+          << phases.sample / n << ", update " << phases.update / n << ", priorities " << phases.priorities / n
+          << ", rest " << phases.rest / n;
+        r.notes.push_back(p.str());
+      }
       if (!separate) continue;
       r.rows.push_back(summary_row(name + ", P separate processes", sep, "env steps/s"));
       r.ratios.push_back({name + ", population / separate processes (median of paired rounds)", median(ratio), "", true});

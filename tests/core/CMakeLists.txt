@@ -11,4 +11,5 @@ mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
   learner_summary_test.cpp
   population_learner_test.cpp
   population_trainer_test.cpp
+  worker_pool_test.cpp
 )

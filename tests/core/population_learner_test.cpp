@@ -203,7 +203,8 @@ TEST_CASE("Population learner: member counts must agree", "[core][population]") 
 // On a GPU the batched kernels of a population may sum in another order than P separate calls, so
 // members agree with their single runs to float rounding, not bit for bit: the case reports the
 // largest relative gaps after 20 updates and bounds them. The population's CUDA-graph update must
-// give its eager update's numbers.
+// give its eager update's numbers to the same rounding. cuDNN convolutions run in TF32 (LibTorch's
+// default for them) and pick their algorithms per call, so the CNN case gets a TF32-sized bound.
 TEST_CASE("Population learner cuda: members match single runs, the graphed update the eager one",
           "[core][population][cuda]") {
   if (!torch::cuda::is_available()) {
@@ -249,8 +250,9 @@ TEST_CASE("Population learner cuda: members match single runs, the graphed updat
       }
       WARN(c.name << ": largest relative loss gap over 20 updates: population vs single runs " << gap_single
                   << ", CUDA graph vs eager " << gap_graph);
-      CHECK(gap_single <= 1e-3);
-      CHECK(gap_graph <= 1e-4);
+      const double bound = c.pixels ? 2e-2 : 1e-4;
+      CHECK(gap_single <= bound);
+      CHECK(gap_graph <= bound);
       CHECK(graphed.graph_captures() == 1);
     }
   }
