@@ -83,10 +83,10 @@ if has probe; then  # for the Pong stage: embeddable CPython, pybind11, OpenCV C
 fi
 if ((prebuilt)); then :
 elif has tests && has bench; then  # one build of both: the library's objects are shared
-  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn_core_tests mdqn >"$out/build_tests.log" 2>&1 ||
+  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn_core_tests mdqn_replay_tests mdqn >"$out/build_tests.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
 elif has tests || has sanitize; then
-  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn_core_tests >"$out/build_tests.log" 2>&1 ||
+  box 300 ninja -C "$build" -j 16 mdqn_models_tests mdqn_core_tests mdqn_replay_tests >"$out/build_tests.log" 2>&1 ||
     { grep -E "error|FAILED" "$out/build_tests.log" | head -30; exit 1; }
 fi
 if has tests; then
@@ -98,6 +98,15 @@ if has tests; then
     box 120 "$build/tests/core/mdqn_core_tests" "[cuda]" --durations yes >"$out/tests_core_cuda.log" 2>&1
     echo "[cuda] core tests rc=$?"
     grep -vE "^[0-9.]+ s: " "$out/tests_core_cuda.log" | tail -30
+  fi
+  # Replay's device storage on the GPU against the host path (tests/replay/device_storage_test.cpp).
+  if [[ -x "$build/tests/replay/mdqn_replay_tests" ]]; then
+    box 120 "$build/tests/replay/mdqn_replay_tests" "[cuda]" --durations yes >"$out/tests_replay_cuda.log" 2>&1
+    echo "[cuda] replay tests rc=$?"
+    grep -vE "^[0-9.]+ s: " "$out/tests_replay_cuda.log" | tail -15
+    # Its timing at Pong's shapes (P = 20 members of 84x84 uint8 frames), host path against device storage.
+    box 90 "$build/tests/replay/mdqn_replay_tests" "[device_storage_timing_cuda]" -s >"$out/replay_timing_cuda.log" 2>&1
+    echo "device storage timing rc=$?"; grep -E "^round" "$out/replay_timing_cuda.log" | head -6
   fi
 fi
 if has sanitize; then

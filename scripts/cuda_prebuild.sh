@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the CUDA binaries that scripts/cuda_device_run.sh needs (mdqn, the models' and core tests) here, on
+# Builds the CUDA binaries that scripts/cuda_device_run.sh needs (mdqn, the models', core and replay tests) here, on
 # a CPU machine with nvcc, against the pip torch wheel that the GPU machine has, so that a short GPU
 # lease is not spent compiling. Output: .gpu-prebuilt/ (stripped; carry it and set
 # MDQN_PREBUILT=.gpu-prebuilt). The binaries find that machine's torch through LD_LIBRARY_PATH, set
@@ -46,13 +46,14 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   { tail -30 "$root/build-prebuild/configure.log"; exit 1; }
 grep -q "CUDA ops           yes" "$root/build-prebuild/configure.log" ||
   { grep -A12 "configuration summary" "$root/build-prebuild/configure.log"; echo "cuda_prebuild: CUDA ops not enabled" >&2; exit 1; }
-ninja -C "$build" -j "${MDQN_JOBS:-$(nproc)}" mdqn mdqn_models_tests mdqn_core_tests
+ninja -C "$build" -j "${MDQN_JOBS:-$(nproc)}" mdqn mdqn_models_tests mdqn_core_tests mdqn_replay_tests
 
 rm -rf "$dest"
-mkdir -p "$dest/tests/models" "$dest/tests/core"
+mkdir -p "$dest/tests/models" "$dest/tests/core" "$dest/tests/replay"
 strip -o "$dest/mdqn" "$build/mdqn"
 strip -o "$dest/tests/models/mdqn_models_tests" "$build/tests/models/mdqn_models_tests"
 strip -o "$dest/tests/core/mdqn_core_tests" "$build/tests/core/mdqn_core_tests"
+strip -o "$dest/tests/replay/mdqn_replay_tests" "$build/tests/replay/mdqn_replay_tests"
 git -C "$root" describe --always --dirty >"$dest/commit.txt"
 du -sh "$dest"
 echo "cuda_prebuild: carry .gpu-prebuilt and run MDQN_PREBUILT=.gpu-prebuilt bash scripts/cuda_device_run.sh tests bench"
