@@ -8,7 +8,7 @@
 #   (default: the first four; probe prints what an ALE/Pong build there would need; pong trains
 #   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below;
 #   popbench runs `mdqn bench population` with CUDA graphs (MDQN_POPBENCH_ARGS adds flags, e.g.
-#   "--model mamba"; MDQN_POPBENCH_EAGER=1 also runs it eagerly); table2 runs the Table 2 sweep as
+#   "--model mamba"; MDQN_POPBENCH_EAGER=1 also runs it eagerly, MDQN_POPBENCH_GRAPH=0 skips the graphed run); table2 runs the Table 2 sweep as
 #   populations on the GPU and brings back its runs' small files as $OUT/table2_population.tar.gz)
 # Time boxes for short leases: MDQN_TESTS_SECONDS, MDQN_BENCH_SECONDS (240 each), MDQN_SANITIZE_SECONDS
 # (each sanitizer run; 120 and 150), MDQN_SANITIZE_CHUNKED=0 and MDQN_BENCH_TRAIN=0 leave out the chunked
@@ -158,10 +158,12 @@ if has train && [[ -x "$build/mdqn" && -n "${MDQN_TRAIN_CONFIG:-}" ]]; then
   done
 fi
 if has popbench && [[ -x "$build/mdqn" ]]; then
-  box "${MDQN_POPBENCH_SECONDS:-300}" "$build/mdqn" bench population --device cuda --graph --repeats 1 \
-    ${MDQN_POPBENCH_ARGS:-} --json "$out/bench_population_graph.json" >"$out/bench_population_graph.log" 2>&1
-  echo "bench population (graph) rc=$?"
-  grep -vE "^\[" "$out/bench_population_graph.log" | tail -40
+  if [[ "${MDQN_POPBENCH_GRAPH:-1}" == 1 ]]; then
+    box "${MDQN_POPBENCH_SECONDS:-300}" "$build/mdqn" bench population --device cuda --graph --repeats 1 \
+      ${MDQN_POPBENCH_ARGS:-} --json "$out/bench_population_graph.json" >"$out/bench_population_graph.log" 2>&1
+    echo "bench population (graph) rc=$?"
+    grep -vE "^\[" "$out/bench_population_graph.log" | tail -40
+  fi
   if [[ "${MDQN_POPBENCH_EAGER:-0}" == 1 ]]; then
     box "${MDQN_POPBENCH_SECONDS:-300}" "$build/mdqn" bench population --device cuda --repeats 1 \
       ${MDQN_POPBENCH_ARGS:-} --json "$out/bench_population_eager.json" >"$out/bench_population_eager.log" 2>&1
@@ -171,8 +173,9 @@ if has popbench && [[ -x "$build/mdqn" ]]; then
 fi
 if has table2 && [[ -x "$build/mdqn" ]]; then
   # The whole Table 2 sweep (60 learned runs + 30 baselines) as 5 populations on this one GPU, timed
-  # end to end. The runs live under the build folder, which a warm machine keeps: a rerun resumes.
-  t2="$build/table2-runs"
+  # end to end. The runs live in /tmp, which a warm machine keeps (carried paths such as the prebuilt
+  # folder are replaced on every call): a rerun resumes.
+  t2="${MDQN_TABLE2_DIR:-/tmp/table2-runs}"
   start=$(date +%s.%N)
   box "${MDQN_TABLE2_SECONDS:-420}" "$build/mdqn" sweep experiments/configs/table2_highway.yaml --population auto \
     --jobs 5 --set run.device=cuda --set run.cuda_graph=true --set run.threads="${MDQN_TABLE2_THREADS:-3}" \
