@@ -31,8 +31,9 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     c->add_option("--steps", options.steps, "timed env steps after learning starts (default: 60 CPU, 300 CUDA)")
         ->check(CLI::Range(int64_t{1}, int64_t{10000000}));
     c->add_option("--threads", options.threads,
-                  "intra-op threads of the population process (run.threads; its env steps use them too; default: "
-                  "every core); the separate processes get one each")
+                  "intra-op threads of the population process (run.threads; default: every core; its envs, "
+                  "sampling and priorities run on a pool of one thread per core, at most P); the separate "
+                  "processes get one each")
         ->check(CLI::Range(1, 1024));
     c->add_option("--separate-max", options.separate_max,
                   "largest P also run as P separate processes (each holds a LibTorch, ~0.3 GB of memory)")

@@ -8,10 +8,14 @@
 #include <sstream>
 
 #include "core/experiment_config.h"
+#include "tests/support/run_output.h"
 #include "tests/support/temp_dir.h"
 
 namespace fs = std::filesystem;
 using mdqn::core::ExperimentConfig;
+
+using mdqn::testing::without_timing_csv;
+using mdqn::testing::without_wall;
 
 namespace {
 std::string slurp(const fs::path& p) {
@@ -46,14 +50,6 @@ mdqn::core::TrainOptions quiet() {
   o.show_progress = false;
   return o;
 }
-
-// Drops the wall-clock fields (sps column, wall_seconds) that legitimately differ between runs.
-std::string without_timing_csv(const std::string& csv) {
-  std::stringstream in(csv), out;
-  for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
-  return out.str();
-}
-std::string without_wall(const std::string& json) { return json.substr(0, json.find("\"wall_seconds\"")); }
 
 struct Killed {};
 }  // namespace

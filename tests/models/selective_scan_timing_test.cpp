@@ -17,27 +17,11 @@
 
 #include "models/ops/causal_conv1d.h"
 #include "models/ops/selective_scan.h"
+#include "tests/support/median_timing.h"
+
+using mdqn::testing::median_us;
 
 namespace {
-
-// Median wall time of fn in microseconds, after a few warm-up calls. With MDQN_TIMING_CPU=1 the
-// median process CPU time instead: with one thread (OMP_NUM_THREADS=1) a measure of the work that
-// other load on a shared machine disturbs less than wall time.
-double median_us(const std::function<void()>& fn, int reps) {
-  const char* env = std::getenv("MDQN_TIMING_CPU");
-  const bool cpu = env && env[0] == '1';
-  for (int i = 0; i < 5; ++i) fn();
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::clock_t c0 = std::clock();
-    fn();
-    t.push_back(cpu ? 1e6 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC
-                    : std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::nth_element(t.begin(), t.begin() + reps / 2, t.end());
-  return t[reps / 2];
-}
 
 constexpr int64_t kBsz = 64, kD = 256, kL = 8, kN = 32;
 

@@ -16,6 +16,9 @@
 #include <vector>
 
 #include "replay/population_batch.h"
+#include "tests/support/median_timing.h"
+
+using mdqn::testing::median_us;
 
 namespace {
 
@@ -23,23 +26,6 @@ using mdqn::replay::Batch;
 using mdqn::replay::PopulationBatcher;
 using mdqn::replay::ReplayBuffer;
 using mdqn::replay::ReplayConfig;
-
-// Median time of fn in microseconds over `reps` calls, after a few warm-up calls.
-double median_us(const std::function<void()>& fn, int reps) {
-  const char* env = std::getenv("MDQN_TIMING_CPU");
-  const bool cpu = env && env[0] == '1';
-  for (int i = 0; i < 5; ++i) fn();
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::clock_t c0 = std::clock();
-    fn();
-    t.push_back(cpu ? 1e6 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC
-                    : std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::nth_element(t.begin(), t.begin() + reps / 2, t.end());
-  return t[reps / 2];
-}
 
 // Highway-shaped members filled past capacity with 30-step episodes.
 std::vector<std::unique_ptr<ReplayBuffer>> population(bool device_storage, int64_t P) {
@@ -61,7 +47,6 @@ std::vector<std::unique_ptr<ReplayBuffer>> population(bool device_storage, int64
   }
   return pop;
 }
-
 
 // Pong-shaped members on the GPU: 84x84 frames filled past capacity with 200-step episodes.
 std::vector<std::unique_ptr<ReplayBuffer>> frame_population(bool device_storage, int64_t P, int64_t N) {
