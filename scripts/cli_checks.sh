@@ -85,7 +85,9 @@ contains "differing key named" "they differ in agent.gamma: 0.8"
 check "sweep: --population 0" 2 "$mdqn" sweep "$quick" --population 0 --dry-run
 contains "bad --population named" "--population: expected auto, 1 or a population size N >= 1, got '0'"
 check "sweep: --dry-run shows the populations" 0 "$mdqn" sweep "$quick" --dry-run --out "$tmp/sw"
-contains "dry run groups" "9 runs, 0 complete; the rest in 3 process(es) (--population auto):"
+contains "dry run groups" "9 runs, 0 complete; the rest in 5 process(es) (--population auto):"
+check "sweep: --population auto on CUDA" 0 "$mdqn" sweep "$quick" --dry-run --out "$tmp/sw" --set run.device=cuda
+contains "cuda dry run groups" "9 runs, 0 complete; the rest in 3 process(es) (--population auto):"
 check "sweep: --population 1" 0 "$mdqn" sweep "$quick" --dry-run --out "$tmp/sw" --population 1
 contains "one process per run" "the rest in 9 process(es)"
 check "bench population: --graph needs cuda" 2 "$mdqn" bench population --graph --quick

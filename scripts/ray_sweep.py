@@ -205,7 +205,8 @@ def parse_args(argv):
                                  "filesystem every node sees, unless --no-shared-fs")
     p.add_argument("--population", metavar="auto|N|1",
                    help="with SWEEP: passed to `mdqn sweep --plan`, which groups compatible runs into populations "
-                        "of at most N runs (auto: no limit; 1: every run alone); one Ray task per population "
+                        "of at most N runs (auto: no limit on CUDA, only DQN and baseline runs on the CPU; 1: every run "
+                        "alone); one Ray task per population "
                         "(default: auto). A --plan keeps its own grouping")
     p.add_argument("--mdqn", default=os.path.join(ROOT, "build", "mdqn"),
                    help="mdqn binary; the same path must work on every node (default: %(default)s)")

@@ -26,8 +26,9 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--population", population,
                   "auto | N | 1: train compatible runs (same env, model, storage and step budget; seeds, clips and "
-                  "samplers may differ) in lockstep as populations of at most N runs per process; auto: no limit; "
-                  "1: every run in its own process (docs/population.md)")
+                  "samplers may differ) in lockstep as populations of at most N runs per process; auto: no limit on "
+                  "CUDA, and on the CPU populations of plain DQN and baseline runs only (what measured faster on 2 "
+                  "cores); 1: every run in its own process (docs/population.md)")
       ->capture_default_str();
   cmd->add_flag("--dry-run", dry_run, "print the planned runs and exit");
   cmd->add_option("--out", out, "output folder (default: the sweep's out_dir, else results/)");

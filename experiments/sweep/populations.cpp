@@ -14,7 +14,7 @@
 namespace mdqn::experiments {
 
 int64_t parse_population_flag(const std::string& flag) {
-  if (flag == "auto") return 0;
+  if (flag == "auto") return kAutoPopulation;
   try {
     size_t used = 0;
     const long long n = std::stoll(flag, &used);
@@ -22,6 +22,11 @@ int64_t parse_population_flag(const std::string& flag) {
   } catch (const std::exception&) {
   }
   throw std::invalid_argument("--population: expected auto, 1 or a population size N >= 1, got '" + flag + "'");
+}
+
+int64_t auto_population_limit(const core::ExperimentConfig& cfg) {
+  if (cfg.run.device != "cpu" || !cfg.run.baseline_policy.empty() || cfg.model.encoder == "dqn") return 0;
+  return 1;
 }
 
 std::vector<std::vector<size_t>> group_populations(const SweepPlan& plan, const std::vector<size_t>& todo,
@@ -43,8 +48,10 @@ std::vector<std::vector<size_t>> group_populations(const SweepPlan& plan, const 
       step = "unreadable " + run.dir;
     }
     const std::string key = core::population_key(cfg) + "\n@step " + step;
+    // Runs of one key share their config but the seed, clip and sampler, so they share this limit.
+    const int64_t limit = max_size == kAutoPopulation ? auto_population_limit(cfg) : max_size;
     auto it = open.find(key);
-    if (max_size == 1 || it == open.end() || (max_size > 0 && static_cast<int64_t>(groups[it->second].size()) >= max_size)) {
+    if (limit == 1 || it == open.end() || (limit > 0 && static_cast<int64_t>(groups[it->second].size()) >= limit)) {
       groups.push_back({});
       it = open.insert_or_assign(key, groups.size() - 1).first;
     }

@@ -35,7 +35,7 @@ struct SweepPlan {
 };
 
 /// The plan of an expanded sweep; paths are made absolute (executors may run in another cwd). The
-/// runs are grouped into populations of at most `max_population` runs (0: no limit, 1: one each).
+/// runs are grouped into populations of at most `max_population` runs (0: no limit, 1: one each, kAutoPopulation: by each run's config; populations.h).
 SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs, int64_t max_population = 1);
 
 /// The plan as JSON text (format "mdqn-sweep-plan", version kPlanVersion).

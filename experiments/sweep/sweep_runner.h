@@ -17,7 +17,7 @@ struct SweepResult {
 
 /// Executes a plan (the same one `mdqn sweep --plan` writes and scripts/ray_sweep.py runs).
 /// `mdqn_binary`: path of the mdqn executable for the children (normally /proc/self/exe).
-/// `max_population`: the largest population (0: no limit, 1: one process per run; populations.h).
+/// `max_population`: the largest population (0: no limit, 1: one process per run, kAutoPopulation: by each run's config; populations.h).
 SweepResult run_sweep(const SweepPlan& plan, int jobs, const std::string& mdqn_binary, int64_t max_population = 1);
 
 }  // namespace mdqn::experiments

@@ -79,9 +79,11 @@ sweep:
 YAML
 out="$work/results"
 sweep_dir="$out/tiny"
-expect_rc "mdqn sweep --plan writes the plan" 0 "$mdqn" sweep "$work/tiny.yaml" --out "$out" --plan "$work/plan.json"
+expect_rc "mdqn sweep --plan writes the plan" 0 "$mdqn" sweep "$work/tiny.yaml" --out "$out" --plan "$work/plan.json" \
+  --population 2
 [[ ! -e "$sweep_dir" ]] && ok "--plan ran nothing" || bad "--plan created $sweep_dir"
-# The plan groups the runs (--population auto): one population per model. plan_v1.json is the same
+# The plan groups the runs (--population 2; auto would keep the CPU Mamba runs apart): one population
+# per model. plan_v1.json is the same
 # plan in version 1 (no populations: every run alone), which ray_sweep.py still runs.
 "$py" - "$work/plan.json" "$work/plan_v1.json" <<'PY' && ok "plan version 2: one population per model" || bad "plan populations"
 import json, sys

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/experiment_config.h"
+#include "experiments/sweep/populations.h"
 #include "tests/support/temp_dir.h"
 
 namespace fs = std::filesystem;
@@ -123,6 +124,13 @@ TEST_CASE("sweep plan: runs are grouped into populations, which round-trip and a
     for (size_t i : g) CHECK(grouped.runs[i].name.rfind(model, 0) == 0);
   }
   CHECK(quick_plan(tmp, {}, 2).populations.size() == 6);  // at most 2 runs each: 2 + 1 per model
+  // auto: on the CPU the Mamba runs train alone, the DQN runs and the baselines as populations; on
+  // CUDA every compatible group is one population.
+  const SweepPlan cpu_auto = quick_plan(tmp, {}, mdqn::experiments::kAutoPopulation);
+  REQUIRE(cpu_auto.populations.size() == 5);
+  for (const auto& g : cpu_auto.populations)
+    CHECK(g.size() == (cpu_auto.runs[g[0]].name.find("__mamba__") != std::string::npos ? 1u : 3u));
+  CHECK(quick_plan(tmp, {"run.device=cuda"}, mdqn::experiments::kAutoPopulation).populations == grouped.populations);
   CHECK(plan_from_json(plan_to_json(grouped), "p.json").populations == grouped.populations);
   // A version-1 plan (no populations) runs each run alone.
   CHECK(plan_from_json(one_run_plan("", ""), "p.json").populations == std::vector<std::vector<size_t>>{{0}});
