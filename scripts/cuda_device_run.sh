@@ -13,7 +13,8 @@
 # Time boxes for short leases: MDQN_TESTS_SECONDS, MDQN_BENCH_SECONDS (240 each), MDQN_SANITIZE_SECONDS
 # (each sanitizer run; 120 and 150), MDQN_SANITIZE_CHUNKED=0 and MDQN_BENCH_TRAIN=0 leave out the chunked
 # kernel's sanitizer runs and bench train-cuda, MDQN_CALL_SECONDS
-# (570: what the Pong stage fills up to), MDQN_PONG_SECONDS (the Pong stage's own box).
+# (570: what the Pong stage fills up to), MDQN_PONG_SECONDS (the Pong stage's own box),
+# MDQN_PONG_MEMBERS (the Pong stage trains that many seeds as one population).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -197,10 +198,21 @@ if has pong && [[ -x "$build/mdqn" ]]; then
   pong_runs="$build/pong-runs"
   pong_seconds="${MDQN_PONG_SECONDS:-$((${MDQN_CALL_SECONDS:-570} - SECONDS))}"
   fresh_flag=--fresh; [[ "${MDQN_PONG_RESUME:-0}" == 1 ]] && fresh_flag=
-  echo "pong: ${pong_seconds}s, resume=${MDQN_PONG_RESUME:-0}"
-  box "$pong_seconds" "$build/mdqn" train experiments/configs/pong.yaml --set run.device=cuda \
+  echo "pong: ${pong_seconds}s, resume=${MDQN_PONG_RESUME:-0}, members=${MDQN_PONG_MEMBERS:-1}"
+  # MDQN_PONG_MEMBERS=N > 1 trains seeds 0..N-1 as one population (run folders pong_gpu/s<seed>).
+  targets=(experiments/configs/pong.yaml --set run.name=pong_gpu --out "$pong_runs")
+  if (( ${MDQN_PONG_MEMBERS:-1} > 1 )); then
+    mkdir -p "$pong_runs"; targets=(); dirs=()
+    for ((m = 0; m < MDQN_PONG_MEMBERS; ++m)); do
+      printf 'include: %s\nrun:\n  seed: %d\n  name: pong_gpu_s%d\n' "$root/experiments/configs/pong.yaml" "$m" "$m" \
+        >"$pong_runs/pong_s$m.yaml"
+      targets+=("$pong_runs/pong_s$m.yaml"); dirs+=(--run-dir "$pong_runs/pong_gpu/s$m")
+    done
+    targets+=("${dirs[@]}")
+  fi
+  box "$pong_seconds" "$build/mdqn" train "${targets[@]}" --set run.device=cuda \
     --set run.total_steps="${MDQN_PONG_STEPS:-60000}" --set run.eval_every=0 --set run.eval_episodes=1 --set run.checkpoint_every=10000 \
-    --set run.name=pong_gpu --out "$pong_runs" $fresh_flag ${MDQN_PONG_SETS:-} >>"$out/pong_train.log" 2>&1
+    $fresh_flag ${MDQN_PONG_SETS:-} >>"$out/pong_train.log" 2>&1
   echo "pong train rc=$?"
   tail -c 1500 "$out/pong_train.log"
   f=$(find "$pong_runs/pong_gpu" -name metrics.csv | head -1)
