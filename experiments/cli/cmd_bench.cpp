@@ -39,31 +39,27 @@ void add_bench_command(CLI::App& app, int& exit_code) {
                   "largest P also run as P separate processes (each holds a LibTorch, ~0.3 GB of memory)")
         ->check(CLI::Range(int64_t{0}, int64_t{4096}));
   };
+  static bool population_child = false;  // --child of `bench population`: one separate-process run
   for (const Benchmark& b : benchmarks()) {
     auto* c = bench->add_subcommand(b.name, b.description);
     add_common(c);
-    if (b.name == "population") {
+    const bool population = b.name == "population";
+    if (population) {
       add_population(c);
-      static bool child = false;
-      c->add_flag("--child", child, "one run of the separate-processes side (used by the benchmark itself)")
+      c->add_flag("--child", population_child, "one run of the separate-processes side (used by the benchmark itself)")
           ->group("");  // hidden
       c->add_option("--seed", options.seed, "seed of a --child run")->group("");
-      c->preparse_callback([](size_t) { child = false; });
-      c->callback([&exit_code, &b] {
+      c->preparse_callback([](size_t) { population_child = false; });
+    }
+    c->callback([&exit_code, &b, population] {
+      if (population) {
         if (options.graph && options.device != "cuda")
           throw std::invalid_argument("bench population: --graph needs --device cuda");
-        if (child) {
+        if (population_child) {
           exit_code = bench_population_child(options);
           return;
         }
-        const auto reports = b.run(options);
-        for (const auto& r : reports) print_report(r);
-        if (!json.empty()) write_json(reports, json);
-        exit_code = kExitOk;
-      });
-      continue;
-    }
-    c->callback([&exit_code, &b] {
+      }
       const auto reports = b.run(options);
       for (const auto& r : reports) print_report(r);
       if (!json.empty()) write_json(reports, json);
