@@ -63,8 +63,8 @@ Batch PopulationBatcher::sample(const std::vector<ReplayBuffer*>& buffers, int64
   const ReplayBuffer& first = *buffers.front();
   const auto P = static_cast<int64_t>(buffers.size());
   Batch batch;
-  const torch::ScalarType dtype = first.config().obs_dtype == "uint8" ? torch::kUInt8 : torch::kFloat32;
-  blocks_.host_batch({P, batch_size}, first.sequence_length(), first.obs_shape(), dtype, device.is_cuda(), batch);
+  blocks_.host_batch({P, batch_size}, first.sequence_length(), first.obs_shape(), first.obs_scalar_type(),
+                     device.is_cuda(), batch);
   batch.indices.resize(static_cast<size_t>(P * batch_size));
   for_members(P, parallel, [&](int64_t m) {
     buffers[static_cast<size_t>(m)]->sample_into(batch_size, beta, host_slice(batch, m * batch_size));
@@ -99,16 +99,13 @@ Batch PopulationBatcher::sample_on_device(const std::vector<ReplayBuffer*>& buff
   on.columns(batch);
   std::vector<int64_t> shape = {2, P, batch_size, T};
   shape.insert(shape.end(), first.obs_shape().begin(), first.obs_shape().end());
-  const torch::ScalarType dtype = first.config().obs_dtype == "uint8" ? torch::kUInt8 : torch::kFloat32;
-  const torch::Tensor pair = torch::empty(shape, torch::TensorOptions().dtype(dtype).device(storage));
-  int64_t elems = 1;
-  for (int64_t d : first.obs_shape()) elems *= d;
+  const torch::Tensor pair = torch::empty(shape, torch::TensorOptions().dtype(first.obs_scalar_type()).device(storage));
   // s_t and s_{t+k} of a member are two gathers: each goes straight into its contiguous block of the
   // (2, P, ...) batch, whose obs and next_obs then are plain views, as on the host path.
   // Flat views first: one view op per gather for the rows and one for the output (the per-op cost is
   // of the order of the gather itself at highway's shapes).
   const torch::Tensor sources = on.sources().view({2 * P, batch_size * T});
-  const torch::Tensor out = pair.view({2 * P, batch_size * T, elems});
+  const torch::Tensor out = pair.view({2 * P, batch_size * T, first.obs_elems()});
   for (int64_t i = 0; i < 2 * P; ++i)
     buffers[static_cast<size_t>(i % P)]->gather_device(sources.select(0, i), out.select(0, i));
   batch.obs = pair[0];

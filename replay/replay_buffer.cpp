@@ -96,7 +96,7 @@ ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg, std::vector<int64_t> obs_sha
   if (cfg.device_storage) {
     if (storage_device.is_cuda() && !torch::cuda::is_available())
       bad("storage_device", "a device this LibTorch sees", "'" + storage_device.str() + "' (no CUDA device)");
-    device_obs_ = std::make_unique<DeviceObservations>(store_, storage_device, uint8_ ? torch::kUInt8 : torch::kFloat32,
+    device_obs_ = std::make_unique<DeviceObservations>(store_, storage_device, obs_scalar_type(),
                                                        obs_elems_);
     // The device the copy landed on, with its index ("cuda" becomes "cuda:0"), so that buffers on
     // one device compare equal however it was named.
@@ -184,7 +184,7 @@ int64_t ReplayBuffer::size() const { return sampler_->size(); }
 
 Batch ReplayBuffer::assemble(const int64_t* slots, const float* weights, int64_t n, const torch::Device& device) const {
   Batch b;
-  blocks_.host_batch({n}, sequence_length_, obs_shape_, uint8_ ? torch::kUInt8 : torch::kFloat32, device.is_cuda(), b);
+  blocks_.host_batch({n}, sequence_length_, obs_shape_, obs_scalar_type(), device.is_cuda(), b);
   b.indices.resize(static_cast<size_t>(n));
   write_rows(slots, weights, n, host_slice(b, 0));
   if (device.is_cuda()) blocks_.to_device(device, b);
@@ -249,7 +249,7 @@ Batch ReplayBuffer::sample_on_device(int64_t batch_size, double beta, const torc
   std::vector<int64_t> shape = {2, batch_size, sequence_length_};
   shape.insert(shape.end(), obs_shape_.begin(), obs_shape_.end());
   const torch::Tensor pair = torch::empty(
-      shape, torch::TensorOptions().dtype(uint8_ ? torch::kUInt8 : torch::kFloat32).device(storage_device_));
+      shape, torch::TensorOptions().dtype(obs_scalar_type()).device(storage_device_));
   gather_device(on.sources().view(-1), pair.view({-1, obs_elems_}));
   b.obs = pair[0];
   b.next_obs = pair[1];

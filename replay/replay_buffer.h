@@ -127,6 +127,9 @@ class ReplayBuffer {
   void gather_device(const torch::Tensor& rows, torch::Tensor out) const;
   /// Bytes of one stored observation (4 per element for float32 storage, 1 for uint8).
   int64_t obs_bytes() const { return obs_elems_ * elem_bytes_; }
+  /// Elements of one observation, and their stored type (kUInt8 or kFloat32, cfg.obs_dtype).
+  int64_t obs_elems() const { return obs_elems_; }
+  torch::ScalarType obs_scalar_type() const { return uint8_ ? torch::kUInt8 : torch::kFloat32; }
   /// The batch of the given slots (weights 1), e.g. to inspect stored sequences.
   Batch gather(const std::vector<int64_t>& indices, const torch::Device& device = torch::kCPU) const;
 
