@@ -3,9 +3,9 @@
 # scripts/cuda_device_run.sh has built build-gpu/mdqn there. Each profile catches the first launch
 # of one kernel inside `mdqn bench scan --device cuda --quick` and writes its details page
 # (speed of light, occupancy, launch statistics, warp stall reasons) to $OUT/ncu_<name>.txt.
-# Usage: bash scripts/cuda_profile.sh [name=ENV:kernel-regex ...]
-#   default: the chunked forward (its default mapping, 14) at (16,2048,4096,16), and the sequential
-#   forward, the backward and its reduction at the RL shape (64,256,8,32), the bench's first shapes.
+# Usage: bash scripts/cuda_profile.sh [name:kernel-regex ...]
+#   default: the chunked forward at (16,2048,4096,16), and the sequential forward, the backward and
+#   its reduction at the RL shape (64,256,8,32), the bench's first shapes.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -21,16 +21,16 @@ fi
 "$ncu" --version | tail -1
 [[ -x "$bin" ]] || { echo "no $bin: run scripts/cuda_device_run.sh bench first"; exit 1; }
 profiles=("$@")
-((${#profiles[@]})) || profiles=("chunked14=MDQN_SCAN_CK_VARIANT=14:scan_fwd_chunked" "seqfwd=MDQN_SCAN_CK_VARIANT=14:scan_fwd_kernel"
-                                 "bwd=MDQN_SCAN_CK_VARIANT=14:scan_bwd_kernel" "reduce=MDQN_SCAN_CK_VARIANT=14:reduce_partials")
+((${#profiles[@]})) || profiles=("chunked:scan_fwd_chunked" "seqfwd:scan_fwd_kernel" "bwd:scan_bwd_kernel"
+                                 "reduce:reduce_partials")
 for spec in "${profiles[@]}"; do
-  name="${spec%%=*}"; rest="${spec#*=}"; envset="${rest%%:*}"; regex="${rest#*:}"
+  name="${spec%%:*}"; regex="${spec#*:}"
   # The bench's floor rows run first at (1,8,8,32) (--quick: 3 + 3 x 50 calls each of fwd, fwd with
   # its autograd node, and fwd+bwd); skip their launches of the sequential kernels to reach the RL
   # shape's.
   skip=0; [[ "$regex" == scan_fwd_kernel ]] && skip=459; [[ "$regex" == scan_bwd_kernel || "$regex" == reduce_partials ]] && skip=153
   # --kill: the bench stops once its kernel is profiled (the rest of it would run under ncu).
-  env "$envset" timeout 120 "$ncu" --set full --kill yes --kernel-name "regex:$regex" --launch-skip "$skip" --launch-count 1 \
+  timeout 120 "$ncu" --set full --kill yes --kernel-name "regex:$regex" --launch-skip "$skip" --launch-count 1 \
     -f -o "$out/ncu_$name" "$bin" bench scan --device cuda --quick >"$out/ncu_${name}_run.log" 2>&1
   echo "ncu $name rc=$?"
   if [[ -f "$out/ncu_$name.ncu-rep" ]]; then

@@ -158,7 +158,7 @@ std::vector<BenchReport> bench_scan(const BenchOptions& o) {
   r.notes.push_back(set_allocator());
   r.notes.push_back("intra-op threads: " + std::to_string(at::get_num_threads()));
   r.notes.push_back(std::string("fused kernel: ") + ops::cpu::isa_name(ops::cpu::active_isa()) +
-                    " (MDQN_SCAN_ISA=default|avx2 caps it)");
+                    " (the widest this CPU and build have, detected at run time)");
   r.notes.push_back("[wall] = steady clock, [cpu] = this process's CPU time over the same samples");
   r.notes.push_back("the two sides of each ratio are sampled in turns, so a slow spell of the machine hits both");
   const int reps = o.quick ? 3 : o.repeats;

@@ -1,13 +1,13 @@
 // `mdqn bench scan-cuda`: the fused CUDA selective scan against the composed-op reference on the
-// same GPU, forward and forward+backward, at the RL shape and the spec §6.4 shape, with achieved
-// bandwidth against the spec §6.2 byte counts. Host clock around many calls and a device sync:
-// at RL sizes launch overhead is part of what a training step pays.
+// same GPU, forward and forward+backward, at the RL shapes and at a long-sequence shape
+// (16, 2048, 4096, 16), with the bandwidth achieved against the minimum HBM traffic of the call.
+// Host clock around many calls and a device sync: at RL sizes launch overhead is part of what a
+// training step pays.
 #include <algorithm>
 #include <functional>
 #include <vector>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
 #include <torch/csrc/autograd/functions/utils.h>
@@ -27,7 +27,11 @@ struct ScanShape {
   }
 };
 
-// Spec §6.2 minimum HBM bytes, float32 (s = 4), G = 1, z present, n_c = ceil(L / 2048).
+// Minimum HBM bytes of one call as mamba-ssm's kernels move them, float32, G = 1, z present. Forward:
+// u, delta, z read and out, out_z written (five (Bsz, D, L) arrays), B and C read, the state at the
+// end of every 2048-step chunk saved (n_c = ceil(L / 2048); 8 bytes per (b, d, n, chunk)), A, D and
+// delta_bias read. Backward: five (Bsz, D, L) arrays read and du, ddelta, dz written, B and C read,
+// dB and dC written twice (partials, then their sum), the saved states read.
 double fwd_bytes(const ScanShape& s) {
   const double nc = std::ceil(s.L / 2048.0);
   return 4.0 * s.Bsz * s.L * s.D * 5 + 2 * 4.0 * s.Bsz * s.N * s.L + 8.0 * s.Bsz * s.D * s.N * nc + 4.0 * s.D * (s.N + 2);
@@ -50,21 +54,17 @@ BenchRow time_cuda(const std::string& name, int repeats, int inner, const std::f
 // the median over rounds of b's time per call over a's, and the medians of each side's time per
 // call. The RL rows are host-bound, and on the GPU machines the host's speed drifts within a run (a
 // row's max is up to 1.8x its min): a ratio of two medians measured one after the other moves with
-// that drift, one of paired rounds much less. With `warm` > 0, each half of a round starts with that
-// many un-timed calls of its op (then a sync): a diagnostic of whether switching ops slows the first
-// calls of a half.
+// that drift, one of paired rounds much less.
 struct Paired {
   double ratio, a_ms, b_ms;
   std::vector<double> ta, tb;  // each round's time per call of a and of b
 };
 Paired paired_ratio(int rounds, int inner_a, int inner_b, const std::function<void()>& a,
-                    const std::function<void()>& b, int warm = 0) {
+                    const std::function<void()>& b) {
   cuda_ms_per_call(3, a), cuda_ms_per_call(1, b);  // warm-up
   std::vector<double> ratios, ta, tb;
   for (int r = 0; r < rounds; ++r) {
-    if (warm) cuda_ms_per_call(warm, a);
     ta.push_back(cuda_ms_per_call(inner_a, a));
-    if (warm) cuda_ms_per_call(warm, b);
     tb.push_back(cuda_ms_per_call(inner_b, b));
     ratios.push_back(tb.back() / ta.back());
   }
@@ -139,21 +139,6 @@ torch::Tensor noop_node(const Inputs& in) {
   return out;
 }
 
-// Each compiled mapping of the chunked forward (MDQN_SCAN_CK_VARIANT) on the same inputs.
-void chunked_variants(BenchReport& r, const ScanShape& s, const Inputs& nog, int reps, int inner) {
-  const int variants = static_cast<int>(mdqn::ops::selective_scan_cuda_variant_notes().size());
-  for (int v = 0; v < variants; ++v) {
-    setenv("MDQN_SCAN_CK_VARIANT", std::to_string(v).c_str(), 1);
-    setenv("MDQN_SCAN_FWD", "chunked", 1);
-    r.rows.push_back(time_cuda("chunked variant " + std::to_string(v) + " fwd " + s.label(), reps, inner, [&] {
-      torch::NoGradGuard ng;
-      call(mdqn::ops::selective_scan, nog);
-    }));
-  }
-  unsetenv("MDQN_SCAN_FWD");
-  unsetenv("MDQN_SCAN_CK_VARIANT");
-}
-
 }  // namespace
 
 std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
@@ -221,21 +206,6 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     BenchRow fused_fb = time_cuda("fused fwd+bwd " + s.label(), reps, inner, fwd_bwd(mdqn::ops::selective_scan));
     BenchRow ref_f = time_cuda("reference fwd " + s.label(), rreps, big ? 1 : 5, fwd(mdqn::ops::selective_scan_ref));
     r.rows.push_back(fused_f);
-    if (big) {  // the per-row sequential kernel on the same inputs: what the chunked one replaced
-      setenv("MDQN_SCAN_FWD", "seq", 1);
-      r.rows.push_back(time_cuda("sequential-kernel fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan)));
-      unsetenv("MDQN_SCAN_FWD");
-      // The chunked kernel's mappings (selective_scan_chunked_cfg.cuh), same inputs.
-      chunked_variants(r, s, nog, reps, inner);
-      setenv("MDQN_SCAN_FWD", "rows", 1);  // one thread per row (selective_scan_rows.cuh)
-      for (const char* poly : {"0", "1"}) {  // without / with the FMA-pipe exp2 for some states
-        setenv("MDQN_SCAN_RW_POLY", poly, 1);
-        r.rows.push_back(
-            time_cuda(std::string("rows-kernel poly ") + poly + " fwd " + s.label(), reps, inner, fwd(mdqn::ops::selective_scan)));
-      }
-      unsetenv("MDQN_SCAN_RW_POLY");
-      unsetenv("MDQN_SCAN_FWD");
-    }
     r.rows.push_back(fused_fb);
     r.rows.push_back(ref_f);
     if (big) r.ratios.push_back({"fwd speed-up over reference " + s.label(), ref_f.median / fused_f.median, "", true});
@@ -251,15 +221,9 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
       const Paired pf = paired_ratio(reps, inner, 5, fwd(mdqn::ops::selective_scan), fwd(mdqn::ops::selective_scan_ref));
       const Paired pfb =
           paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan), fwd_bwd(mdqn::ops::selective_scan_ref));
-      const Paired pfbw = paired_ratio(reps, inner, 5, fwd_bwd(mdqn::ops::selective_scan),
-                                       fwd_bwd(mdqn::ops::selective_scan_ref), /*warm=*/2);
-      // Diagnostic: at (64,256,8,32) the paired fwd+bwd ratio has come out 2-36% below the row
-      // medians' in every run since v7. Each round's two times say which side moves when the ops
-      // alternate.
       r.notes.push_back("paired fwd+bwd rounds " + s.label() + ", ms per call, fused / reference:" +
                         round_list(pfb.ta, pfb.tb));
-      for (const auto& [what, q] : {std::pair<const char*, const Paired&>{"fwd", pf}, {"fwd+bwd", pfb},
-                                    {"fwd+bwd (2 un-timed calls per half)", pfbw}}) {
+      for (const auto& [what, q] : {std::pair<const char*, const Paired&>{"fwd", pf}, {"fwd+bwd", pfb}}) {
         r.rows.push_back({std::string("paired rounds: fused ") + what + " " + s.label(), q.a_ms, q.a_ms, q.a_ms, "ms", reps});
         r.rows.push_back({std::string("paired rounds: reference ") + what + " " + s.label(), q.b_ms, q.b_ms, q.b_ms, "ms",
                           reps});
@@ -267,13 +231,11 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
       r.ratios.push_back({"fwd speed-up over reference, paired rounds " + s.label(), pf.ratio, ">= 20x", pf.ratio >= 20});
       r.ratios.push_back(
           {"fwd+bwd speed-up over reference, paired rounds " + s.label(), pfb.ratio, ">= 20x", pfb.ratio >= 20});
-      r.ratios.push_back({"fwd+bwd speed-up, paired rounds, 2 un-timed calls before each half " + s.label(),
-                          pfbw.ratio, "", true});
     }
     const double bw_f = fwd_bytes(s) / (fused_f.median * 1e-3) / 1e12;
     const double bwd_ms = fused_fb.median - fused_f.median;
-    r.rows.push_back({"fused fwd bandwidth (spec bytes) " + s.label(), bw_f, bw_f, bw_f, "TB/s", reps});
-    r.rows.push_back({"fused bwd bandwidth (spec bytes, fwd+bwd - fwd) " + s.label(),
+    r.rows.push_back({"fused fwd bandwidth (minimum bytes) " + s.label(), bw_f, bw_f, bw_f, "TB/s", reps});
+    r.rows.push_back({"fused bwd bandwidth (minimum bytes, fwd+bwd - fwd) " + s.label(),
                       bwd_bytes(s) / (bwd_ms * 1e-3) / 1e12, 0, 0, "TB/s", reps});
     if (big) {  // the card is named in the log (nvidia-smi); both datasheet peaks are given
       r.ratios.push_back({"fwd bandwidth / H100 SXM peak 3.35 TB/s " + s.label(), bw_f / 3.35, ">= 0.6 (H100)",
@@ -282,30 +244,6 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
                           bw_f / 4.8 >= 0.6});
     }
   }
-  // Each listed kernel forced through MDQN_SCAN_FWD on the same inputs of shape s.
-  const auto forced = [&](const std::string& what, const ScanShape& s, std::initializer_list<const char*> kernels) {
-    Inputs nog = make(s, false);
-    for (const char* k : kernels) {
-      setenv("MDQN_SCAN_FWD", k, 1);
-      r.rows.push_back(time_cuda(what + ": " + k + " fwd " + s.label(), reps, 20, [&] {
-        torch::NoGradGuard ng;
-        call(mdqn::ops::selective_scan, nog);
-      }));
-    }
-    unsetenv("MDQN_SCAN_FWD");
-  };
-  // The chunked mappings over shapes whose channel counts fill the GPU's resident slots differently
-  // (each block walks the whole sequence, so a partial last wave of blocks idles SMs).
-  for (const ScanShape& s : {ScanShape{8, 2048, 2048, 16}, ScanShape{16, 1536, 2048, 16}, ScanShape{32, 1024, 1024, 16},
-                             ScanShape{4, 4096, 4096, 16}, ScanShape{16, 2048, 1024, 8}})
-    chunked_variants(r, s, make(s, false), reps, 20);
-  for (const std::string& line : mdqn::ops::selective_scan_cuda_variant_notes()) r.notes.push_back(line);
-  // Where the chunked (time-parallel) forward overtakes the sequential one, at a mid-size width,
-  // N = 16 (selective_scan_cuda.h, kChunkedFwdMinLen).
-  for (int64_t L : {8, 16, 32, 64, 256, 1024}) forced("threshold sweep", {16, 1024, L, 16}, {"seq", "chunked"});
-  // Where the rows kernel overtakes the chunked one as rows (batch * dim) grow, L = 1024, N = 16
-  // (selective_scan_cuda.h, kRowsFwdMinRowsPerSm).
-  for (int64_t D : {128, 256, 512, 1024, 2048}) forced("width sweep", {16, D, 1024, 16}, {"chunked", "rows"});
   return {r};
 }
 

@@ -3,9 +3,6 @@
 // Contract: shared/design/architecture.md §3.1; semantics: shared/specs/mamba-selective-scan.md §3.
 #include <torch/torch.h>
 
-#include <string>
-#include <vector>
-
 namespace mdqn::ops {
 
 /// y = selective_scan(u, delta, A, B, C, D, z, delta_bias, delta_softplus), per (b, d, t):
@@ -68,10 +65,5 @@ torch::Tensor selective_scan_population_composed(const torch::Tensor& u, const t
                                                  bool last_only);
 
 }  // namespace detail
-
-/// One line per compiled mapping of the CUDA chunked forward (channels per block, registers, spills,
-/// resident blocks per SM on the current device), for benchmark reports; empty in a build without
-/// the CUDA kernels.
-std::vector<std::string> selective_scan_cuda_variant_notes();
 
 }  // namespace mdqn::ops

@@ -9,7 +9,7 @@
 #  4. sanitize.sh: ASan+UBSan build (clang, build-asan/) and its unit tests
 #  5. config_fuzz.py --every 4 against the ASan mdqn (a quarter of the cases, for time)
 #  6. fuzz.sh: 60 s of libFuzzer per harness (config YAML, summary.json)
-#  7. scan_racecheck.sh: ThreadSanitizer over the CUDA rows/chunked forwards run on host threads
+#  7. scan_racecheck.sh: ThreadSanitizer over the CUDA chunked forward run on host threads
 # MDQN_SANITIZE_CHECKS=0 skips 4-7 (says so); nothing else is skippable.
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac

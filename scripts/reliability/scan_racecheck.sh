@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Racecheck of the CUDA scan kernels' shared-memory tiles, on the CPU: the rows and chunked forwards'
+# Racecheck of the CUDA scan kernels' shared-memory tiles, on the CPU: the chunked forward's
 # source run on host threads (tests/models/cuda_host_emulation.h: __syncthreads is a barrier of the
 # block's threads) under ThreadSanitizer. A missing barrier between staging a B/C tile and reading
 # it, or between reading it and restaging it, is a data race here and fails the check.
@@ -19,7 +19,7 @@ t0=$(date +%s)
 cmake --build "$build" --target mdqn_scan_racecheck -j "${MDQN_JOBS:-$(nproc)}"
 bin="$build/tests/models/mdqn_scan_racecheck"
 export TSAN_OPTIONS="halt_on_error=1:exitcode=66"
-run=("$bin" "selective_scan cuda emulated: the rows forward*,selective_scan cuda emulated: the chunked forward*")
+run=("$bin" "selective_scan cuda emulated: the chunked forward*")
 if setarch "$(uname -m)" -R true 2>/dev/null; then run=(setarch "$(uname -m)" -R "${run[@]}"); fi
 "${run[@]}"
-echo "scan_racecheck.sh: no data race in the emulated rows and chunked forwards ($(( $(date +%s) - t0 )) s)"
+echo "scan_racecheck.sh: no data race in the emulated chunked forward ($(( $(date +%s) - t0 )) s)"

@@ -129,8 +129,6 @@ struct HostLaunch {
     if (grid.z != 1) throw std::logic_error("cuda_emu::HostLaunch: grids are 2-D here");
     launch(grid.x, grid.y, static_cast<int>(threads), [&] { kernel(args...); });
   }
-  template <class Kernel>
-  void prefer_shared(Kernel) const {}  // no shared-memory carveout on the CPU
 };
 
 }  // namespace mdqn::testing::cuda_emu
@@ -164,5 +162,4 @@ inline void cp_async16(float* smem, const float* gmem) { std::memcpy(smem, gmem,
 inline void cp_async_commit() {}
 inline void cp_async_wait_prev() {}
 inline void prefetch_l2(const float*) {}
-inline void prefetch_l1(const float*) {}
 }  // namespace mdqn::ops::cuda::detail

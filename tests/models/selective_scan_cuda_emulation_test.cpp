@@ -1,5 +1,4 @@
-// The CUDA selective-scan kernels (rows, chunked and sequential forwards; the backward and its
-// reductions), their source run on the CPU by tests/models/cuda_host_emulation.h, against the CPU op
+// The CUDA selective-scan kernels (chunked and sequential forwards; the backward and its reductions), their source run on the CPU by tests/models/cuda_host_emulation.h, against the CPU op
 // in float64. CI has no GPU: this checks what can go wrong in their indexing, tiling, shared-memory
 // staging, channel and length boundaries and 16-byte paths without one. The [cuda] cases
 // (selective_scan_cuda_test.cpp) remain the word on the hardware: memory ordering, the approximate
@@ -37,37 +36,21 @@ SelectiveScanParams params_of(const Inputs& in, const torch::Tensor& out, bool s
   return p;
 }
 
-// The chunked kernel's mappings follow kChunked0 in order (CkCfg0 .. CkCfg15).
-enum class Fwd { kSequential, kRows, kRowsPoly, kChunked0 };
-constexpr int kChunkedVariants = mdqn::ops::cuda::kChunkedFwdVariants;
-Fwd chunked(int v) { return static_cast<Fwd>(static_cast<int>(Fwd::kChunked0) + v); }
-int chunked_variant_of(Fwd k) { return static_cast<int>(k) - static_cast<int>(Fwd::kChunked0); }
-std::string name_of(Fwd k) {
-  if (k == Fwd::kSequential) return "sequential";
-  if (k == Fwd::kRows || k == Fwd::kRowsPoly) return k == Fwd::kRows ? "rows" : "rows poly";
-  return "chunked " + std::to_string(chunked_variant_of(k));
-}
+using mdqn::ops::cuda::FwdKernel;
+std::string name_of(FwdKernel k) { return k == FwdKernel::kSequential ? "sequential" : "chunked"; }
 
 // One forward through launch_fwd_f32's own launch sequence (run_fwd_f32: its instances, grids and
 // vec mask) with kernel k forced, into an output poisoned with NaN so that any element left unwritten
 // shows.
-torch::Tensor run_emulated(Fwd k, const Inputs& in, bool softplus) {
-  using mdqn::ops::cuda::FwdKernel;
+torch::Tensor run_emulated(FwdKernel k, const Inputs& in, bool softplus) {
   const torch::Tensor out = torch::full(in.u.sizes(), std::numeric_limits<float>::quiet_NaN());
-  kd::FwdChoice c;
-  c.kernel = k == Fwd::kSequential ? FwdKernel::kSequential
-             : k == Fwd::kRows || k == Fwd::kRowsPoly ? FwdKernel::kRows
-                                                      : FwdKernel::kChunked;
-  c.chunked_variant = c.kernel == FwdKernel::kChunked ? chunked_variant_of(k) : 0;
-  c.rows_poly = k == Fwd::kRowsPoly;
-  kd::run_fwd_f32(params_of(in, out, softplus), c, emu::HostLaunch{});
+  kd::run_fwd_f32(params_of(in, out, softplus), k, emu::HostLaunch{});
   return out;
 }
 
 // The backward through launch_bwd_f32's own launch sequence (run_bwd_f32: checkpoint pass, gradient
 // pass, the reductions over a group's blocks and over the batch). Gradients start as NaN.
-std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tensor& dout, bool softplus,
-                                            bool poly_decay) {
+std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tensor& dout, bool softplus) {
   namespace mc = mdqn::ops::cuda;
   const torch::Tensor out = torch::empty(in.u.sizes());  // the backward reads no forward output
   mdqn::ops::SelectiveScanBwdParams p;
@@ -102,12 +85,12 @@ std::vector<torch::Tensor> run_emulated_bwd(const Inputs& in, const torch::Tenso
   ws.dA_part = dA_part.data_ptr<float>();
   ws.dD_part = p.dD_ptr ? dD_part.data_ptr<float>() : nullptr;
   ws.ddelta_bias_part = p.ddelta_bias_ptr ? ddb_part.data_ptr<float>() : nullptr;
-  kd::run_bwd_f32(p, ws, emu::HostLaunch{}, poly_decay);
+  kd::run_bwd_f32(p, ws, emu::HostLaunch{});
   return {du, ddelta, dA, dB.view(in.B.sizes()), dC.view(in.C.sizes()), dD, dz, ddb};
 }
 
 // float32 tolerances of mamba-ssm's tests, as the [cuda] cases use.
-void check(Fwd k, const Case& c, const Inputs& in, const std::string& what = "") {
+void check(FwdKernel k, const Case& c, const Inputs& in, const std::string& what = "") {
   INFO(name_of(k) << " " << describe(c) << " Bsz=" << c.Bsz << " Dm=" << c.Dm << " " << what);
   const torch::Tensor got = run_emulated(k, in, c.softplus);
   torch::NoGradGuard no_grad;  // with_grad's float64 copies, no graph
@@ -128,46 +111,30 @@ Inputs strided(const Case& c) {
 
 }  // namespace
 
-TEST_CASE("selective_scan cuda emulated: the rows forward matches the CPU op", "[models][selective_scan][emulated]") {
-  for (Fwd k : {Fwd::kRows, Fwd::kRowsPoly}) {
-    // Lengths around the 8-step register groups and the 64-step B/C tiles; N over the 4/8/16
-    // instances and below each (rows n >= N are zero-filled); 140 channels in 2 groups: two 64-channel
-    // blocks per group, the second one part past the group's end.
-    for (int64_t L : {1, 7, 8, 9, 63, 64, 65, 129, 300})
-      for (int64_t N : {1, 5, 8, 16}) {
-        Case c;
-        c.L = L, c.N = N, c.G = 2, c.Bsz = 2, c.Dm = 140;
-        check(k, c, make_inputs(c, torch::kFloat32));
-      }
-    for (int mask = 0; mask < 16; ++mask) {  // every combination of D, z, delta_bias and softplus
-      Case c;
-      c.L = 77, c.N = 16, c.Dm = 70;
-      c.has_D = mask & 1, c.has_z = mask & 2, c.has_bias = mask & 4, c.softplus = mask & 8;
-      check(k, c, make_inputs(c, torch::kFloat32));
-    }
-    Case c;
-    c.L = 131, c.N = 16, c.G = 2, c.Dm = 70;
-    check(k, c, strided(c), "strided");
-    Inputs big = make_inputs(c, torch::kFloat32);
-    big.delta = big.delta + 25.0, big.A = big.A * 0.01;  // softplus identity branch
-    check(k, c, big, "delta > 20");
-    Inputs under = make_inputs(c, torch::kFloat32);
-    under.A = under.A * 400.0 - 100.0;  // decays underflow to 0 (the polynomial's clamp: 2^-126)
-    check(k, c, under, "decay underflow");
-  }
-}
-
 TEST_CASE("selective_scan cuda emulated: the chunked forward matches the CPU op",
           "[models][selective_scan][emulated]") {
-  // One block per variant and length (each block is 128-256 host threads rendezvousing at every
-  // shuffle): lengths around the 16/32/64-step chunks and the 128-step tiles.
-  for (int v = 0; v < kChunkedVariants; ++v)
-    for (int64_t L : {1, 17, 33, 64, 129, 200}) {
-      const Fwd k = chunked(v);
-      Case c;
-      c.L = L, c.N = L % 2 ? 16 : 5, c.Bsz = 1, c.Dm = 24;
-      check(k, c, L == 129 ? strided(c) : make_inputs(c, torch::kFloat32), L == 129 ? "strided" : "");
-    }
+  // Lengths around the 16-step lanes, the 64-step chunks and the 128-step tiles (each block is 256
+  // host threads rendezvousing at every shuffle); 70 channels in 2 groups: two 64-channel blocks per
+  // group, the second one part past the group's end.
+  for (int64_t L : {1, 17, 33, 64, 65, 129, 200, 300}) {
+    Case c;
+    c.L = L, c.N = L % 2 ? 16 : 5, c.Bsz = 1, c.Dm = L == 300 ? 140 : 24, c.G = L == 300 ? 2 : 1;
+    check(FwdKernel::kChunked, c, L == 129 ? strided(c) : make_inputs(c, torch::kFloat32), L == 129 ? "strided" : "");
+  }
+  for (int mask = 0; mask < 16; ++mask) {  // every combination of D, z, delta_bias and softplus
+    Case c;
+    c.L = 77, c.N = mask % 2 ? 1 : 16, c.Bsz = 1, c.Dm = 8;
+    c.has_D = mask & 1, c.has_z = mask & 2, c.has_bias = mask & 4, c.softplus = mask & 8;
+    check(FwdKernel::kChunked, c, make_inputs(c, torch::kFloat32));
+  }
+  Case c;
+  c.L = 131, c.N = 16, c.Bsz = 1, c.Dm = 24;
+  Inputs big = make_inputs(c, torch::kFloat32);
+  big.delta = big.delta + 25.0, big.A = big.A * 0.01;  // softplus identity branch
+  check(FwdKernel::kChunked, c, big, "delta > 20");
+  Inputs under = make_inputs(c, torch::kFloat32);
+  under.A = under.A * 400.0 - 100.0;  // decays underflow to 0
+  check(FwdKernel::kChunked, c, under, "decay underflow");
 }
 
 TEST_CASE("selective_scan cuda emulated: the sequential (RL-shape) forward matches the CPU op",
@@ -176,7 +143,7 @@ TEST_CASE("selective_scan cuda emulated: the sequential (RL-shape) forward match
     for (int64_t L : {1, 8, 13}) {
       Case c;
       c.L = L, c.N = N, c.G = N == 16 ? 2 : 1, c.Bsz = 2, c.Dm = 12;
-      check(Fwd::kSequential, c, make_inputs(c, torch::kFloat32));
+      check(FwdKernel::kSequential, c, make_inputs(c, torch::kFloat32));
     }
 }
 
@@ -203,16 +170,13 @@ TEST_CASE("selective_scan cuda emulated: the backward matches the CPU op's gradi
     const char* names[] = {"du", "ddelta", "dA", "dB", "dC", "dD", "dz", "ddelta_bias"};
     const double rt[] = {1.2e-3, 3e-3, 1e-3, 6e-4, 6e-4, 1e-3, 1e-3, 1e-3};
     const double at[] = {4e-3, 2e-2, 5e-3, 2e-3, 2e-3, 1e-3, 1e-3, 1e-3};
-    for (bool poly : {false, true}) {  // decays from exp2f (here std::exp2f) or from ex2_poly
-      INFO("poly decay " << poly);
-      const std::vector<torch::Tensor> got = run_emulated_bwd(in, dout, c.softplus, poly);
-      for (size_t i = 0; i < 8; ++i) {
-        INFO(names[i]);
-        REQUIRE(want[i].defined() == got[i].defined());
-        if (!want[i].defined()) continue;
-        CHECK(got[i].isfinite().all().item<bool>());
-        CHECK(mismatch(got[i], want[i], rt[i], at[i]) == "");
-      }
+    const std::vector<torch::Tensor> got = run_emulated_bwd(in, dout, c.softplus);
+    for (size_t i = 0; i < 8; ++i) {
+      INFO(names[i]);
+      REQUIRE(want[i].defined() == got[i].defined());
+      if (!want[i].defined()) continue;
+      CHECK(got[i].isfinite().all().item<bool>());
+      CHECK(mismatch(got[i], want[i], rt[i], at[i]) == "");
     }
   }
 }

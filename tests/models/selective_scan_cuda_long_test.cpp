@@ -1,60 +1,39 @@
-// [cuda] tests of the long-sequence forwards of ops::selective_scan, each forced: every mapping of the
-// chunked kernel and the rows kernel (with and without its FMA-pipe exp2) against the CPU op at their
-// boundaries and against the sequential kernel at a large shape; the kernel chosen by shape and the
-// errors for bad overrides; the last-step form on CUDA.
+// [cuda] tests of the chunked long-sequence forward of ops::selective_scan, forced at every length,
+// against the CPU op at its boundaries and against the sequential kernel at a large shape; the
+// kernel chosen by shape; the last-step form on CUDA.
 // Compiled only when MDQN_HAS_CUDA_OPS; each case returns with a WARN when no CUDA device is present.
 #include "tests/models/selective_scan_cuda_cases.h"
 
 using namespace mdqn::testing::scan_cuda;  // NOLINT(build/namespaces): the cases' helpers
 
 namespace {
-// Forces the forward onto one kernel for a scope (MDQN_SCAN_FWD, read by the launcher per call).
+using mdqn::ops::cuda::FwdKernel;
+// Forces the forward onto one kernel for a scope (force_fwd_kernel, read by the launcher per call).
 struct ForceFwdKernel {
-  explicit ForceFwdKernel(const char* k) { setenv("MDQN_SCAN_FWD", k, 1); }
-  ~ForceFwdKernel() { unsetenv("MDQN_SCAN_FWD"); }
+  explicit ForceFwdKernel(FwdKernel k) { mdqn::ops::cuda::force_fwd_kernel(k); }
+  ~ForceFwdKernel() { mdqn::ops::cuda::force_fwd_kernel(std::nullopt); }
 };
-
-// Runs fn once per long-sequence forward: each mapping of the chunked kernel (MDQN_SCAN_CK_VARIANT
-// 0 .. kChunkedFwdVariants - 1) and the rows kernel (selective_scan_rows.cuh) with and without its
-// FMA-pipe exp2, each forced through MDQN_SCAN_FWD.
-template <typename F>
-void for_each_long_fwd(F&& fn) {
-  for (int v = 0; v < mdqn::ops::cuda::kChunkedFwdVariants; ++v) {
-    INFO("chunked variant " << v);
-    const ForceFwdKernel force("chunked");
-    setenv("MDQN_SCAN_CK_VARIANT", std::to_string(v).c_str(), 1);
-    fn();
-  }
-  unsetenv("MDQN_SCAN_CK_VARIANT");
-  const ForceFwdKernel force("rows");
-  for (const char* poly : {"0", "1"}) {  // all decays on the SFU; some on the FMA-pipe exp2
-    INFO("rows kernel, MDQN_SCAN_RW_POLY=" << poly);
-    setenv("MDQN_SCAN_RW_POLY", poly, 1);
-    fn();
-  }
-  unsetenv("MDQN_SCAN_RW_POLY");
-}
 }  // namespace
 
-TEST_CASE("selective_scan cuda: the chunked long-sequence forward and the rows forward match the CPU op at their "
-          "boundaries, forced at every length", "[models][selective_scan][cuda]") {
+TEST_CASE("selective_scan cuda: the chunked long-sequence forward matches the CPU op at its boundaries, forced at "
+          "every length", "[models][selective_scan][cuda]") {
   if (!have_cuda()) return;
+  const ForceFwdKernel force(FwdKernel::kChunked);
   uint64_t seed = 1000;
   SECTION("lengths around its 64-step scans, 128-step tiles and 2048") {
-    // D = 70: a block holds 64 channels (both kernels), so the second block of each group is ragged;
-    // N 5 and 16 run the rows kernel's 8- and 16-state instances.
+    // D = 70: a block holds 64 channels, so the second block of each group is ragged.
     for (int64_t L : {1, 5, 63, 64, 65, 127, 128, 129, 255, 256, 257, 2047, 2048, 2049, 4097}) {
       Shape s;
       s.Dm = 70, s.L = L, s.N = L % 2 ? 5 : 16, s.G = L % 3 ? 1 : 2;
-      for_each_long_fwd([&] { check_against_cpu(s, seed++); });
+      check_against_cpu(s, seed++);
     }
   }
-  SECTION("every combination of D, z, delta_bias and softplus; N 1 and 16 (the rows kernel's 4 and 16)") {
+  SECTION("every combination of D, z, delta_bias and softplus; N 1 and 16") {
     for (int mask = 0; mask < 16; ++mask) {
       Shape s;
       s.L = 300, s.N = mask % 2 ? 1 : 16, s.Dm = 8;
       s.has_D = mask & 1, s.has_z = mask & 2, s.has_bias = mask & 4, s.softplus = mask & 8;
-      for_each_long_fwd([&] { check_against_cpu(s, seed++); });
+      check_against_cpu(s, seed++);
     }
   }
   SECTION("strided inputs and edge values") {
@@ -63,67 +42,46 @@ TEST_CASE("selective_scan cuda: the chunked long-sequence forward and the rows f
     auto in = make_inputs(s, 1100);
     for (int i : {0, 1, 6}) in[i] = in[i].transpose(0, 1).contiguous().transpose(0, 1);
     for (int i : {3, 4}) in[i] = torch::cat({in[i], in[i]}, -1).narrow(-1, 1, s.L);  // no 16-byte loads
-    for_each_long_fwd([&] { check_against_cpu(s, 1100, 1.0, &in); });
+    check_against_cpu(s, 1100, 1.0, &in);
     auto big = make_inputs(s, 1101);
     big[1] = big[1] + 25.0, big[2] = big[2] * 0.01;  // softplus identity branch
     // dt ~ 25 over 301 steps makes dA a sum of large terms with cancellation; the (unchanged)
     // backward kernel's float32 dA lands 0.25% off the float64 one there (seen on H100), so this
     // case widens the tolerances; out, the chunked forward's own output, meets them at scale 1.
-    for_each_long_fwd([&] { check_against_cpu(s, 1101, 4.0, &big); });
+    check_against_cpu(s, 1101, 4.0, &big);
     auto neg = make_inputs(s, 1102);
     neg[1] = neg[1] - 30.0;  // softplus series branch, decay -> 1
-    for_each_long_fwd([&] { check_against_cpu(s, 1102, 1.0, &neg); });
+    check_against_cpu(s, 1102, 1.0, &neg);
     auto mid = make_inputs(s, 1103);
     mid[1] = mid[1] * 8.0 - 7.0;  // both sides of the series' -5 switch
-    for_each_long_fwd([&] { check_against_cpu(s, 1103, 1.0, &mid); });
+    check_against_cpu(s, 1103, 1.0, &mid);
     auto under = make_inputs(s, 1104);
     under[2] = under[2] * 400.0 - 100.0;  // decay underflows to 0
-    for_each_long_fwd([&] { check_against_cpu(s, 1104, 1.0, &under); });
+    check_against_cpu(s, 1104, 1.0, &under);
   }
 }
 
 TEST_CASE("selective_scan cuda: the forward kernel chosen by shape", "[models][selective_scan][cuda]") {
-  using mdqn::ops::cuda::FwdKernel;
   using mdqn::ops::cuda::fwd_kernel_for;
   mdqn::ops::SelectiveScanParams p;
   p.batch = 16, p.dim = 2048, p.seqlen = 4096, p.dstate = 16;
-  // 32768 rows: ~2 warps per SM sub-partition (the rows kernel, once enabled by default)
-  CHECK(fwd_kernel_for(p, 132) == (mdqn::ops::cuda::kRowsFwdByDefault ? FwdKernel::kRows : FwdKernel::kChunked));
-  p.batch = 4, p.dim = 256;
-  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kChunked);  // 1024 rows would leave most SMs idle
+  CHECK(fwd_kernel_for(p) == FwdKernel::kChunked);
+  p.seqlen = mdqn::ops::cuda::kChunkedFwdMinLen;
+  CHECK(fwd_kernel_for(p) == FwdKernel::kChunked);
   p.seqlen = 8;
-  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kSequential);  // the RL regime
-  p.batch = 16, p.dim = 2048, p.seqlen = 4096, p.dstate = 32;
-  CHECK(fwd_kernel_for(p, 132) == FwdKernel::kSequential);  // N > 16: only the sequential kernel
-  p.dstate = 16;
+  CHECK(fwd_kernel_for(p) == FwdKernel::kSequential);  // the RL regime
+  p.seqlen = 4096, p.dstate = 32;
+  CHECK(fwd_kernel_for(p) == FwdKernel::kSequential);  // N > 16: only the sequential kernel
   {
-    const ForceFwdKernel force("chunked");
-    CHECK(fwd_kernel_for(p, 132) == FwdKernel::kChunked);
+    const ForceFwdKernel force(FwdKernel::kChunked);
+    CHECK(fwd_kernel_for(p) == FwdKernel::kSequential);  // forcing stays within the chunked kernel's limits
+    p.dstate = 16, p.seqlen = 8;
+    CHECK(fwd_kernel_for(p) == FwdKernel::kChunked);
   }
-  // A misspelt knob is an error naming it, not a silent fall back to the default kernel.
-  {
-    const ForceFwdKernel bogus("chunky");
-    CHECK_THROWS_WITH(fwd_kernel_for(p, 132), Catch::Matchers::Contains("MDQN_SCAN_FWD") &&
-                                                  Catch::Matchers::Contains("'chunky'"));
-  }
-  if (!have_cuda()) return;
-  Shape s;
-  s.L = 64;
-  const auto in = leaves(make_inputs(s, 7), torch::kCUDA, torch::kFloat32);
-  // One past the last mapping, a negative number, trailing characters, a non-boolean, an unknown decay.
-  const std::string past_last = "MDQN_SCAN_CK_VARIANT=" + std::to_string(mdqn::ops::cuda::kChunkedFwdVariants);
-  for (const std::string& kv : {past_last, std::string("MDQN_SCAN_CK_VARIANT=-1"), std::string("MDQN_SCAN_CK_VARIANT=8x"),
-                                std::string("MDQN_SCAN_RW_POLY=yes"), std::string("MDQN_SCAN_BWD_DECAY=fast")}) {
-    const std::string name = kv.substr(0, kv.find('='));
-    setenv(name.c_str(), kv.substr(kv.find('=') + 1).c_str(), 1);
-    const ForceFwdKernel force(name == "MDQN_SCAN_RW_POLY" ? "rows" : "chunked");
-    CHECK_THROWS_WITH(run(in, torch::ones({s.Bsz, s.Dm, s.L}, torch::kCUDA), s.softplus),
-                      Catch::Matchers::Contains(name));
-    unsetenv(name.c_str());
-  }
+  CHECK(fwd_kernel_for(p) == FwdKernel::kSequential);  // the shape rule again
 }
 
-TEST_CASE("selective_scan cuda: the chunked, rows and sequential forwards agree on the large-shape pattern",
+TEST_CASE("selective_scan cuda: the chunked and sequential forwards agree on the large-shape pattern",
           "[models][selective_scan][cuda]") {
   if (!have_cuda()) return;
   // Wide enough for many blocks per batch row, long enough for many tiles; a CPU float64 reference
@@ -135,10 +93,11 @@ TEST_CASE("selective_scan cuda: the chunked, rows and sequential forwards agree 
   const auto call = [&] { return scan(x, true).cpu(); };
   torch::Tensor seq;
   {
-    const ForceFwdKernel f("seq");
+    const ForceFwdKernel f(FwdKernel::kSequential);
     seq = call();
   }
-  for_each_long_fwd([&] { CHECK(mismatch(call().to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == ""); });
+  const ForceFwdKernel f(FwdKernel::kChunked);
+  CHECK(mismatch(call().to(torch::kFloat64), seq.to(torch::kFloat64), 6e-4, 2e-3) == "");
 }
 
 TEST_CASE("selective_scan_last cuda: the last column of the CUDA scan, and its gradients, against the CPU op",

@@ -96,24 +96,20 @@ TEST_CASE("selective_scan cuda: strided inputs and edge values match the CPU op"
   }
 }
 
-TEST_CASE("selective_scan cuda: the backward with either decay (SFU exp2f, ex2_poly) matches the CPU op",
+TEST_CASE("selective_scan cuda: the backward (ex2_poly decays) matches the CPU op over thousands of steps",
           "[models][selective_scan][cuda]") {
   if (!have_cuda()) return;
   // D = 70 and N = 5 as in the long-sequence cases: slowly decaying channels over thousands of steps
-  // are where the two decays differ most; the RL shape is where the backward's time matters.
-  for (const char* decay : {"sfu", "poly"}) {
-    INFO("MDQN_SCAN_BWD_DECAY=" << decay);
-    setenv("MDQN_SCAN_BWD_DECAY", decay, 1);
-    uint64_t seed = 1500;
-    for (int64_t L : {8, 300, 2047, 4097}) {
-      Shape s;
-      s.Dm = 70, s.L = L, s.N = 5;
-      check_against_cpu(s, seed++);
-    }
-    const Shape rl{64, 256, 8, 32, 1};
-    check_against_cpu(rl, seed++);
+  // are where a biased decay shows most (the SFU's exp2f put an element of dC over the tolerance at
+  // L = 4097); the RL shape is where the backward's time matters.
+  uint64_t seed = 1500;
+  for (int64_t L : {8, 300, 2047, 4097}) {
+    Shape s;
+    s.Dm = 70, s.L = L, s.N = 5;
+    check_against_cpu(s, seed++);
   }
-  unsetenv("MDQN_SCAN_BWD_DECAY");
+  const Shape rl{64, 256, 8, 32, 1};
+  check_against_cpu(rl, seed++);
 }
 
 TEST_CASE("selective_scan cuda: two backward passes give bit-identical gradients", "[models][selective_scan][cuda]") {

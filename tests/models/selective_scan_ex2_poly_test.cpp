@@ -1,7 +1,7 @@
-// The polynomial exp2 of the CUDA rows forward (MDQN_SCAN_RW_POLY=1), built for the host: CI has no
-// GPU, and the function is the same source on both (its SASS instances are not changed by being
-// host-callable). Its accuracy must stay at ex2.approx's level (the hardware exp2 it replaces for some
-// states), powers of two must be exact, and inputs outside the exponent range must clamp, not wrap.
+// The polynomial exp2 of the CUDA backward's decays, built for the host: CI has no GPU, and the
+// function is the same source on both (its SASS instances are not changed by being host-callable).
+// Its accuracy must stay at ex2.approx's level, powers of two must be exact, and inputs outside the
+// exponent range must clamp, not wrap.
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -57,13 +57,13 @@ TEST_CASE("selective_scan_last: the last column and the gradients of the full sc
   using mdqn::ops::cpu::Isa;
   const Isa initial = mdqn::ops::cpu::active_isa();
   int paths = 0;
-  for (const char* rows : {"1", "0"})
+  for (bool rows : {true, false})
     for (Isa isa : {Isa::kDefault, Isa::kAvx2}) {
       if (!mdqn::ops::cpu::force_isa(isa)) continue;  // reported by selective_scan_test's ISA case
-      setenv("MDQN_SCAN_ROWS", rows, 1);
-      INFO("kernel " << mdqn::ops::cpu::isa_name(isa) << ", MDQN_SCAN_ROWS=" << rows);
+      mdqn::ops::cpu::set_row_kernels(rows);
+      INFO("kernel " << mdqn::ops::cpu::isa_name(isa) << ", row kernels " << (rows ? "on" : "off"));
       ++paths;
-      // N = 8, 32, 64 take the row kernels in float32 (unless MDQN_SCAN_ROWS=0); 5 and 33 never do.
+      // N = 8, 32, 64 take the row kernels in float32 (unless set_row_kernels(false)); 5 and 33 never do.
       for (int64_t N : {5, 8, 32, 33, 64})
         for (int64_t L : {1, 2, 8, 33})
           for (torch::Dtype dtype : {torch::kFloat32, torch::kFloat64}) {
@@ -72,7 +72,7 @@ TEST_CASE("selective_scan_last: the last column and the gradients of the full sc
             check_last_against_full(c, dtype);
           }
     }
-  unsetenv("MDQN_SCAN_ROWS");
+  mdqn::ops::cpu::set_row_kernels(true);
   mdqn::ops::cpu::force_isa(initial);
   CHECK(paths >= 2);
 }

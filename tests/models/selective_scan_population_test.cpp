@@ -217,16 +217,16 @@ TEST_CASE("selective_scan_population: bit for bit on both ISAs and both CPU path
           "[models][selective_scan][population]") {
   using mdqn::ops::cpu::Isa;
   const Isa initial = mdqn::ops::cpu::active_isa();
-  for (const char* rows : {"1", "0"})
+  for (bool rows : {true, false})
     for (Isa isa : {Isa::kDefault, Isa::kAvx2}) {
       if (!mdqn::ops::cpu::force_isa(isa)) continue;  // selective_scan_test.cpp reports it
-      setenv("MDQN_SCAN_ROWS", rows, 1);
-      INFO("kernel " << mdqn::ops::cpu::isa_name(isa) << ", MDQN_SCAN_ROWS=" << rows);
+      mdqn::ops::cpu::set_row_kernels(rows);
+      INFO("kernel " << mdqn::ops::cpu::isa_name(isa) << ", row kernels " << (rows ? "on" : "off"));
       PopCase c;
       c.Bsz = 4, c.Dm = 24, c.L = 8, c.N = 32;
       for (bool last : {false, true}) check_bitwise(c, torch::kFloat32, last);
     }
-  unsetenv("MDQN_SCAN_ROWS");
+  mdqn::ops::cpu::set_row_kernels(true);
   mdqn::ops::cpu::force_isa(initial);
 }
 

@@ -2,13 +2,11 @@
 // the spec §7 grid, a float64 finite-difference check, edge cases, determinism and bad inputs.
 #include "tests/support/catch_torch.h"
 
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "models/ops/selective_scan.h"
 #include "models/ops/selective_scan/selective_scan_cpu.h"
-#include "models/ops/selective_scan/selective_scan_env.h"
 #include "models/ops/selective_scan/selective_scan_ref.h"
 #include "tests/models/scan_test_inputs.h"
 #include "tests/models/tensor_checks.h"
@@ -94,14 +92,14 @@ TEST_CASE("selective_scan: the baseline and the AVX2 kernel both match the refer
 TEST_CASE("selective_scan: the register-resident row kernels and the generic loops both match the reference",
           "[models][selective_scan]") {
   // float32 with N = 8..64 in steps of 8 takes the row kernels (selective_scan_cpu_rows.h) unless
-  // MDQN_SCAN_ROWS=0; both paths, under both ISAs, over every NV they instantiate and the L edges.
+  // set_row_kernels(false); both paths, under both ISAs, over every NV they instantiate and the L edges.
   using mdqn::ops::cpu::Isa;
   const Isa initial = mdqn::ops::cpu::active_isa();
-  for (const char* rows : {"1", "0"})
+  for (bool rows : {true, false})
     for (Isa isa : {Isa::kDefault, Isa::kAvx2}) {
       if (!mdqn::ops::cpu::force_isa(isa)) continue;  // reported by the test above
-      setenv("MDQN_SCAN_ROWS", rows, 1);
-      INFO("kernel " << mdqn::ops::cpu::isa_name(isa) << ", MDQN_SCAN_ROWS=" << rows);
+      mdqn::ops::cpu::set_row_kernels(rows);
+      INFO("kernel " << mdqn::ops::cpu::isa_name(isa) << ", row kernels " << (rows ? "on" : "off"));
       for (int64_t N : {8, 16, 24, 32, 40, 48, 56, 64})
         for (int64_t L : {1, 2, 8, 33}) {
           Case c;
@@ -109,13 +107,7 @@ TEST_CASE("selective_scan: the register-resident row kernels and the generic loo
           check_against_reference(c);
         }
     }
-  // A value other than 0 or 1 is an error naming the variable, not a silent "on".
-  setenv("MDQN_SCAN_ROWS", "off", 1);
-  Case c;
-  c.N = 8;
-  CHECK_THROWS_WITH(run_fused(make_inputs(c, torch::kFloat32), c.softplus),
-                    Catch::Matchers::Contains("MDQN_SCAN_ROWS") && Catch::Matchers::Contains("'off'"));
-  unsetenv("MDQN_SCAN_ROWS");
+  mdqn::ops::cpu::set_row_kernels(true);
   mdqn::ops::cpu::force_isa(initial);
 }
 
@@ -311,22 +303,4 @@ TEST_CASE("selective_scan: bad inputs raise errors naming the argument and the s
     in.delta = torch::empty({2, 4, 10}, torch::TensorOptions().device(torch::kMeta));
     CHECK_THAT(error_of(call(in)), Contains("'delta'") && Contains("device") && Contains("meta"));
   }
-}
-
-TEST_CASE("selective_scan: the CUDA launchers' word-valued overrides read unset, listed and bad values",
-          "[models][selective_scan]") {
-  using mdqn::ops::cuda::env_choice;
-  const char* name = "MDQN_SCAN_TEST_CHOICE";
-  unsetenv(name);
-  CHECK(env_choice(name, {"seq", "chunked", "rows"}) == -1);
-  setenv(name, "", 1);
-  CHECK(env_choice(name, {"seq", "chunked", "rows"}) == -1);
-  setenv(name, "rows", 1);
-  CHECK(env_choice(name, {"seq", "chunked", "rows"}) == 2);
-  setenv(name, "chunky", 1);
-  CHECK_THROWS_WITH(env_choice(name, {"seq", "chunked", "rows"}),
-                    "MDQN_SCAN_TEST_CHOICE: expected seq, chunked or rows, got 'chunky'");
-  setenv(name, "1x", 1);
-  CHECK_THROWS_WITH(env_choice(name, {"0", "1"}), "MDQN_SCAN_TEST_CHOICE: expected 0 or 1, got '1x'");
-  unsetenv(name);
 }

@@ -493,21 +493,4 @@ torch::Tensor selective_scan_population_composed(const torch::Tensor& u, const t
 
 }  // namespace detail
 
-std::vector<std::string> selective_scan_cuda_variant_notes() {
-  std::vector<std::string> notes;
-#ifdef MDQN_HAS_CUDA_OPS
-  for (int v = 0; v < cuda::kChunkedFwdVariants; ++v) {
-    const cuda::ChunkedVariantInfo i = cuda::chunked_variant_info(v);
-    std::ostringstream o;
-    o << "chunked variant " << v << ": " << i.channels_per_block << " channels x " << i.lanes_per_channel << " lanes x "
-      << i.steps_per_lane << " steps, " << i.threads << " threads, " << i.registers << " registers, " << i.local_bytes
-      << " B local (spills), " << i.static_shared_bytes << " B shared, " << i.blocks_per_sm
-      << " blocks per SM = " << i.blocks_per_sm * i.channels_per_block << " channels per SM"
-      << (v == cuda::kChunkedFwdVariant ? " (default)" : "");
-    notes.push_back(o.str());
-  }
-#endif
-  return notes;
-}
-
 }  // namespace mdqn::ops

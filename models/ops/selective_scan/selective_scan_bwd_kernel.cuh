@@ -11,8 +11,8 @@
 
 namespace mdqn::ops::cuda::detail {
 
-// kPolyDecay: decays from scan_decay<true> (the checkpoint pass must use the same).
-template <int W, int S, bool kPolyDecay>
+// Decays from scan_decay<true>, as the checkpoint pass's.
+template <int W, int S>
 __global__ void __launch_bounds__(kScanThreads, 2)
     scan_bwd_kernel(const SelectiveScanBwdParams p, int vec, int64_t n_chunks, int64_t tiles, ScanBwdWorkspace ws) {
   constexpr int KT = chunk_for(S), kPer = per_lane<W, KT>();
@@ -102,7 +102,7 @@ __global__ void __launch_bounds__(kScanThreads, 2)
       const float4 q = step_vals(k);
 #pragma unroll
       for (int s = 0; s < S; ++s) {
-        a[k][s] = scan_decay<kPolyDecay>(q.x * A2[s]);
+        a[k][s] = scan_decay<true>(q.x * A2[s]);
         hs[k][s] = h[s];
         h[s] = a[k][s] * h[s] + q.y * (Bv[s][k] * nmask[s]);
         acc[k] += Cv[s][k] * h[s];

@@ -5,7 +5,6 @@
 // stream (launch_bwd_f32), the emulated tests' policy on host threads.
 #include <algorithm>
 #include <stdexcept>
-#include <type_traits>
 
 #include "models/ops/selective_scan/selective_scan_bwd_kernel.cuh"
 #include "models/ops/selective_scan/selective_scan_reduce_kernel.cuh"
@@ -13,28 +12,21 @@
 
 namespace mdqn::ops::cuda::detail {
 
-// poly_decay: the checkpoint and gradient passes take their decays from ex2_poly (scan_decay).
 template <class Launch>
-void run_bwd_f32(const SelectiveScanBwdParams& p, const ScanBwdWorkspace& ws, Launch&& launch,
-                 bool poly_decay = kBwdPolyDecay) {
+void run_bwd_f32(const SelectiveScanBwdParams& p, const ScanBwdWorkspace& ws, Launch&& launch) {
   const ScanGeometry g = scan_geometry(p);
   if (p.batch * p.dim == 0 || p.seqlen == 0) return;
   if (p.batch > 65535) throw std::runtime_error("selective_scan CUDA backward: batch must be <= 65535");
   int vec = vec_mask(p);
   if (row_vec_ok(p.dout_ptr, p.dout_l_stride, p.dout_batch_stride, p.dout_d_stride)) vec |= kVecDout;
-  const auto passes = [&](auto w, auto s, auto poly) {
+  geometry_switch(g, [&](auto w, auto s) {
     constexpr int W = decltype(w)::value, S = decltype(s)::value;
-    constexpr bool kPoly = decltype(poly)::value;
     if (g.n_chunks > 1)
-      launch("scan_fwd_kernel (checkpoints)", scan_fwd_kernel<W, S, chunk_for(S), true, kPoly>, dim3(fwd_blocks(p, g)),
+      launch("scan_fwd_kernel (checkpoints)", scan_fwd_kernel<W, S, chunk_for(S), true>, dim3(fwd_blocks(p, g)),
              kScanThreads, p, vec, ws.states, g.n_chunks);
-    launch("scan_bwd_kernel", scan_bwd_kernel<W, S, kPoly>,
+    launch("scan_bwd_kernel", scan_bwd_kernel<W, S>,
            dim3(static_cast<unsigned>(p.ngroups * g.tiles_per_group), static_cast<unsigned>(p.batch)), kScanThreads, p,
            vec, g.n_chunks, g.tiles_per_group, ws);
-  };
-  geometry_switch(g, [&](auto w, auto s) {
-    if (poly_decay) passes(w, s, std::true_type{});
-    else passes(w, s, std::false_type{});
   });
   const int64_t outer = p.batch * p.ngroups, inner = p.dstate * p.seqlen;
   const int64_t total = (g.tiles_per_group > 1 ? 2 * outer * inner : 0) + p.dim * p.dstate + 2 * p.dim;

@@ -12,7 +12,6 @@
 
 namespace mdqn::ops::cuda::detail {
 
-constexpr int kCkItems = 8;   // the rows kernel's steps per register group (two 16-byte loads per row)
 constexpr int kCkTile = 128;  // steps of B/C per staged shared-memory tile
 constexpr int kCkNMax = 16;   // states held in shared memory (N <= 16)
 constexpr int kCkRowPad = kCkTile + kCkTile / 8;

@@ -2,9 +2,6 @@
 #include "models/ops/selective_scan/selective_scan_cpu.h"
 
 #include <atomic>
-#include <cstdlib>
-#include <stdexcept>
-#include <string>
 
 namespace mdqn::ops::cpu {
 
@@ -35,26 +32,12 @@ Isa detect() {
 // An ISA is usable when the CPU has it: each level implies the ones below it.
 bool supported(Isa isa) { return static_cast<int>(isa) <= static_cast<int>(detect()); }
 
-// MDQN_SCAN_ISA=default|avx2 caps the kernel (e.g. to get the same bits on machines with
-// different vector units); unknown values or levels the CPU lacks are an error, not a silent fallback.
-Isa initial_isa() {
-  const char* env = std::getenv("MDQN_SCAN_ISA");
-  if (env == nullptr || *env == '\0') return detect();
-  const std::string want(env);
-  Isa isa = Isa::kDefault;
-  if (want == "avx2") isa = Isa::kAvx2;
-  else if (want != "default")
-    throw std::invalid_argument("MDQN_SCAN_ISA: expected default or avx2, got '" + want + "'");
-  if (!supported(isa))
-    throw std::invalid_argument("MDQN_SCAN_ISA=" + want + ": this CPU or build has only " +
-                                std::string(isa_name(detect())));
-  return isa;
-}
-
 std::atomic<Isa>& isa_slot() {
-  static std::atomic<Isa> slot{initial_isa()};
+  static std::atomic<Isa> slot{detect()};
   return slot;
 }
+
+std::atomic<bool> row_kernels{true};
 
 }  // namespace
 
@@ -73,22 +56,12 @@ const char* isa_name(Isa isa) {
   }
 }
 
-namespace {
+bool row_kernels_enabled() { return row_kernels.load(std::memory_order_relaxed); }
 
-// MDQN_SCAN_ROWS=0|1 (unset or empty: 1) picks the row kernels or the generic loops. The kernels read
-// it per tile, inside parallel regions, so its value is checked here, once per call, before them:
-// anything else is an error (as for MDQN_SCAN_ISA), not a silent "on".
-void check_rows_env() {
-  const char* env = std::getenv("MDQN_SCAN_ROWS");
-  if (env && *env && !((env[0] == '0' || env[0] == '1') && env[1] == '\0'))
-    throw std::invalid_argument(std::string("MDQN_SCAN_ROWS: expected 0 or 1, got '") + env + "'");
-}
-
-}  // namespace
+void set_row_kernels(bool enabled) { row_kernels.store(enabled, std::memory_order_relaxed); }
 
 template <typename T>
 void selective_scan_fwd(const SelectiveScanParams& p) {
-  check_rows_env();
 #if defined(MDQN_SCAN_HAVE_AVX2)
   if (active_isa() == Isa::kAvx2) return isa_avx2::selective_scan_fwd<T>(p);
 #endif
@@ -97,7 +70,6 @@ void selective_scan_fwd(const SelectiveScanParams& p) {
 
 template <typename T>
 void selective_scan_bwd(const SelectiveScanBwdParams& p) {
-  check_rows_env();
 #if defined(MDQN_SCAN_HAVE_AVX2)
   if (active_isa() == Isa::kAvx2) return isa_avx2::selective_scan_bwd<T>(p);
 #endif

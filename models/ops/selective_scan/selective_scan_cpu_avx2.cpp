@@ -1,5 +1,5 @@
 // Fused CPU selective scan compiled for AVX2 + FMA, chosen at run time on CPUs that have both.
-#define MDQN_SCAN_ISA isa_avx2
+#define MDQN_CPU_ISA_NS isa_avx2
 #include "models/ops/selective_scan/selective_scan_cpu_kernel.h"
 
 namespace mdqn::ops::cpu::isa_avx2 {

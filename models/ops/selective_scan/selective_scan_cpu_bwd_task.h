@@ -2,8 +2,8 @@
 // the N lanes, the gate's backward and the per-row partial sums that selective_scan_bwd reduces in a
 // fixed order. Compiled once per instruction set, as selective_scan_cpu_kernel.h explains.
 #pragma once
-#ifndef MDQN_SCAN_ISA
-#error "define MDQN_SCAN_ISA before including selective_scan_cpu_bwd_task.h"
+#ifndef MDQN_CPU_ISA_NS
+#error "define MDQN_CPU_ISA_NS before including selective_scan_cpu_bwd_task.h"
 #endif
 #include <algorithm>
 #include <cmath>
@@ -14,7 +14,7 @@
 
 #include "models/ops/selective_scan/selective_scan_cpu_fwd_task.h"  // scan_lanes_saving, use_row_kernels
 
-namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS {
 namespace {
 
 // Per-(batch, channel) partial sums of the gradients that are reduced over the batch afterwards.
@@ -193,4 +193,4 @@ void bwd_task(const SelectiveScanBwdParams& p, int64_t b, int64_t g, Partials<T>
 }
 
 }  // namespace
-}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
+}  // namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS

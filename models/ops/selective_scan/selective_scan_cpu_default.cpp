@@ -1,5 +1,5 @@
 // Fused CPU selective scan compiled for the baseline x86-64 / generic build (SSE2 on x86-64).
-#define MDQN_SCAN_ISA isa_default
+#define MDQN_CPU_ISA_NS isa_default
 #include "models/ops/selective_scan/selective_scan_cpu_kernel.h"
 
 namespace mdqn::ops::cpu::isa_default {

@@ -2,33 +2,31 @@
 // and the choice of the register-resident row kernels. Compiled once per instruction set, inside the
 // per-ISA namespace (internal linkage), as selective_scan_cpu_kernel.h explains.
 #pragma once
-#ifndef MDQN_SCAN_ISA
-#error "define MDQN_SCAN_ISA before including selective_scan_cpu_fwd_task.h"
+#ifndef MDQN_CPU_ISA_NS
+#error "define MDQN_CPU_ISA_NS before including selective_scan_cpu_fwd_task.h"
 #endif
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <type_traits>
 #include <vector>
 
+#include "models/ops/selective_scan/selective_scan_cpu.h"
 #include "models/ops/selective_scan/selective_scan_cpu_inputs.h"
 #include "models/ops/selective_scan/selective_scan_cpu_math.h"
 #include "models/ops/selective_scan/selective_scan_cpu_rows.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
 
-namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS {
 namespace {
 
 // The register-resident row kernels (selective_scan_cpu_rows.h) take float32 rows with N = 8..64
-// in steps of 8; every other case runs the generic N-lane loops below. MDQN_SCAN_ROWS=0 forces the
-// generic loops (tests and benchmarks compare the two).
+// in steps of 8; every other case runs the generic N-lane loops below (set_row_kernels(false): every
+// case, for tests that compare the two).
 template <typename T>
 bool use_row_kernels(int64_t N) {
 #if defined(MDQN_SCAN_HAVE_ROWS)
-  const char* env = std::getenv("MDQN_SCAN_ROWS");
-  const bool enabled = !(env && env[0] == '0' && env[1] == '\0');
-  return enabled && std::is_same_v<T, float> && N % 8 == 0 && N >= 8 && N <= 64;
+  return row_kernels_enabled() && std::is_same_v<T, float> && N % 8 == 0 && N >= 8 && N <= 64;
 #else
   (void)N;
   return false;
@@ -110,4 +108,4 @@ void fwd_task(const SelectiveScanParams& p, int64_t b, int64_t g, std::vector<T>
 }
 
 }  // namespace
-}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
+}  // namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS

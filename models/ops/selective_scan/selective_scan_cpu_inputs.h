@@ -2,8 +2,8 @@
 // its namespace: B/C tiles, one row's strided inputs, and a block of rows' time-step inputs made
 // contiguous with their per-step transcendentals done as long vector loops.
 #pragma once
-#ifndef MDQN_SCAN_ISA
-#error "define MDQN_SCAN_ISA before including selective_scan_cpu_inputs.h"
+#ifndef MDQN_CPU_ISA_NS
+#error "define MDQN_CPU_ISA_NS before including selective_scan_cpu_inputs.h"
 #endif
 #include <algorithm>
 #include <cstdint>
@@ -11,7 +11,7 @@
 #include "models/ops/selective_scan/selective_scan_cpu_math.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
 
-namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS {
 namespace {
 
 // Copies B or C of one (batch, group) into a contiguous (L, N) tile: the lanes of one time step
@@ -144,4 +144,4 @@ RowBuffers<T> block_row(const SelectiveScanParams& p, int64_t b, int64_t g, int6
 }
 
 }  // namespace
-}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
+}  // namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS

@@ -1,11 +1,11 @@
 // Body of the fused CPU selective scan (spec §3.2, §4.1, §4.3), compiled once per instruction set:
-// each selective_scan_cpu_<isa>.cpp defines MDQN_SCAN_ISA and includes this file (ATen's
+// each selective_scan_cpu_<isa>.cpp defines MDQN_CPU_ISA_NS and includes this file (ATen's
 // CPU_CAPABILITY scheme). Legend: u, delta, z, out (Bsz, D, L); A (D, N); B, C (Bsz, G, N, L).
 // The per-(batch, group) tasks are selective_scan_cpu_fwd_task.h and selective_scan_cpu_bwd_task.h;
 // this file runs them over the batch and reduces the backward's partial sums in a fixed order.
 #pragma once
-#ifndef MDQN_SCAN_ISA
-#error "define MDQN_SCAN_ISA before including selective_scan_cpu_kernel.h"
+#ifndef MDQN_CPU_ISA_NS
+#error "define MDQN_CPU_ISA_NS before including selective_scan_cpu_kernel.h"
 #endif
 #include <ATen/Parallel.h>
 
@@ -19,7 +19,7 @@
 #include "models/ops/selective_scan/selective_scan_cpu_fwd_task.h"
 #include "models/ops/selective_scan/selective_scan_params.h"
 
-namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS {
 
 template <typename T>
 void selective_scan_fwd(const SelectiveScanParams& p) {
@@ -63,4 +63,4 @@ void selective_scan_bwd(const SelectiveScanBwdParams& p) {
   });
 }
 
-}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
+}  // namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS

@@ -1,15 +1,15 @@
 // Scalar lane math of the fused CPU scan's generic loops, written without library calls or branches
 // so loops over N lanes vectorise; compiled once per ISA inside its namespace, like the kernel.
 #pragma once
-#ifndef MDQN_SCAN_ISA
-#error "define MDQN_SCAN_ISA before including selective_scan_cpu_math.h"
+#ifndef MDQN_CPU_ISA_NS
+#error "define MDQN_CPU_ISA_NS before including selective_scan_cpu_math.h"
 #endif
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
-namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS {
 namespace {
 
 // Cephes-style expf: range reduction to [-ln2/2, ln2/2] and a degree-6 polynomial, written without
@@ -106,4 +106,4 @@ inline T lane_sum(const T* x, int64_t n) {
 }
 
 }  // namespace
-}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
+}  // namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS

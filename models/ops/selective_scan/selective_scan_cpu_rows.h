@@ -7,8 +7,8 @@
 // copy and two xmm registers in the baseline one. Like the kernel, compiled once per ISA inside
 // that ISA's namespace (internal linkage), so the AVX2 copy never stands in for the baseline one.
 #pragma once
-#ifndef MDQN_SCAN_ISA
-#error "define MDQN_SCAN_ISA before including selective_scan_cpu_rows.h"
+#ifndef MDQN_CPU_ISA_NS
+#error "define MDQN_CPU_ISA_NS before including selective_scan_cpu_rows.h"
 #endif
 #if defined(__GNUC__)
 #define MDQN_SCAN_HAVE_ROWS 1
@@ -21,7 +21,7 @@
 // their ABI differs from an AVX build's is moot. GCC emits it even under a pragma; models/CMakeLists.txt
 // passes -Wno-psabi for selective_scan_cpu_default.cpp, the one baseline includer.
 
-namespace mdqn::ops::cpu::MDQN_SCAN_ISA {
+namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS {
 namespace {
 namespace rows {
 
@@ -196,5 +196,5 @@ bool with_nv(int64_t N, F&& f) {
 
 }  // namespace rows
 }  // namespace
-}  // namespace mdqn::ops::cpu::MDQN_SCAN_ISA
+}  // namespace mdqn::ops::cpu::MDQN_CPU_ISA_NS
 #endif  // __GNUC__

@@ -3,6 +3,7 @@
 // points the device dispatch in selective_scan.cpp calls. No ATen or CUDA header here, so the .cu
 // files, the glue .cpp and a CPU-only build can all include it.
 #include <cstdint>
+#include <optional>
 
 #include "models/ops/selective_scan/selective_scan_params.h"
 
@@ -63,52 +64,25 @@ struct ScanBwdWorkspace {
   float* ddelta_bias_part = nullptr;  ///< (batch, dim); used when p.ddelta_bias_ptr is set
 };
 
-/// Shortest sequence the forward runs on the chunked or rows kernel (N <= 16); shorter ones, the RL
-/// regime, run the per-row sequential kernel. Measured: docs/performance.md (GPU, threshold).
+/// Shortest sequence the forward runs on the chunked kernel (N <= 16); shorter ones, the RL regime,
+/// run the per-row sequential kernel. The chunked kernel ties with it at L = 16 and is 2.2x faster at
+/// L = 32 (docs/performance.md, GPU).
 constexpr int64_t kChunkedFwdMinLen = 32;
-/// Which mapping of the chunked kernel runs (selective_scan_chunked_cfg.cuh, CkCfg0..21); the
-/// environment variable MDQN_SCAN_CK_VARIANT=0..21 overrides it (benchmark and tests).
-constexpr int kChunkedFwdVariant = 14;
-constexpr int kChunkedFwdVariants = 22;
-int chunked_fwd_variant();
-/// What the compiler and the occupancy calculator made of chunked mapping v on the current device
-/// (benchmark notes): its shape, registers, spills and resident blocks per SM.
-struct ChunkedVariantInfo {
-  int channels_per_block = 0, threads = 0, steps_per_lane = 0, lanes_per_channel = 0;
-  int registers = 0, local_bytes = 0, static_shared_bytes = 0, blocks_per_sm = 0;
-};
-ChunkedVariantInfo chunked_variant_info(int v);
 
-/// The three forward kernels: the per-row sequential one (short sequences, any N), the time-parallel
-/// chunked one (long sequences, N <= 16) and the one-thread-per-row one (long sequences, N <= 16,
-/// enough rows to fill the GPU: selective_scan_rows.cuh).
-enum class FwdKernel { kSequential, kChunked, kRows };
-/// Rows (batch * dim) per SM from which long sequences take the rows kernel: one warp per SM
-/// sub-partition. Fewer rows leave SMs idle, and the chunked kernel's 8 lanes per row win.
-constexpr int64_t kRowsFwdMinRowsPerSm = 128;
-/// Whether the shape rule above may pick the rows kernel. Off until its [cuda] tests and benchmark
-/// have run on a GPU (written 2026-12-18, when none could be started): until then it runs only
-/// when forced with MDQN_SCAN_FWD=rows, and long sequences keep the tested chunked kernel.
-constexpr bool kRowsFwdByDefault = false;
-/// Whether the rows kernel computes some decays with its FMA-pipe exp2 (3 of 16 states, 2 of 8) to
-/// share the load with the SFU; MDQN_SCAN_RW_POLY=0|1 overrides it (benchmark and tests).
-constexpr bool kRowsFwdPoly = false;
-bool rows_fwd_poly();
-/// The kernel launch_fwd_f32 takes for `p` on a GPU of `sm_count` SMs; MDQN_SCAN_FWD=seq|chunked|rows
-/// forces one (tests, benchmark) where its limits allow.
-FwdKernel fwd_kernel_for(const SelectiveScanParams& p, int sm_count);
+/// The two forward kernels: the per-row sequential one (short sequences, any N) and the
+/// time-parallel chunked one (long sequences, N <= 16).
+enum class FwdKernel { kSequential, kChunked };
+/// The kernel launch_fwd_f32 takes for `p`: the chunked one from kChunkedFwdMinLen steps where
+/// N <= 16 and batch <= 65535, else the sequential one (or the one force_fwd_kernel set, within the
+/// chunked kernel's limits).
+FwdKernel fwd_kernel_for(const SelectiveScanParams& p);
+/// For tests: every later forward takes `kernel` where its limits allow (nullopt: the shape rule
+/// again). Process-wide; not for use while another thread runs the op.
+void force_fwd_kernel(std::optional<FwdKernel> kernel);
 
 /// Launches the forward on `stream`. Every pointer is float32 device memory. Throws
 /// std::runtime_error naming the CUDA error if a launch fails.
 void launch_fwd_f32(const SelectiveScanParams& p, CUstream_st* stream);
-
-/// Whether the backward (its checkpoint pass and gradient pass) computes decays with ex2_poly instead
-/// of the SFU's exp2f (selective_scan_device.cuh, scan_decay); MDQN_SCAN_BWD_DECAY=poly|sfu overrides it.
-/// poly by default: on an H200 (2026-12-24, docs/performance.md) it brought the backward's errors at
-/// L = 4097 from 5-35x the CPU float32 op's down to the CPU's, for no cost at the RL shapes and 1-3%
-/// at the long ones; the SFU's biased exp2f had put seed 1340's dC over the [cuda] tolerance.
-constexpr bool kBwdPolyDecay = true;
-bool bwd_poly_decay();
 
 /// Launches the backward (checkpoint pass, gradient pass, fixed-order reductions) on `stream`.
 /// Gradient outputs must be contiguous; no atomics, so repeated calls give identical bits.

@@ -1,8 +1,8 @@
 #pragma once
 // Device helpers shared by the selective-scan CUDA kernels (selective_scan_kernel.cuh's forward, the
-// backward, the chunked and rows forwards): the vector-mask bits, register-tile sizes, the decay,
-// softplus and sigmoid, row sums and the lanes' share of a row's steps, sequence loads, row pointers
-// and L1/L2 prefetches.
+// backward, the chunked forward): the vector-mask bits, register-tile sizes, the decay, softplus and
+// sigmoid, row sums and the lanes' share of a row's steps, sequence loads, row pointers and L2
+// prefetches.
 #if !defined(MDQN_CUDA_HOST_EMULATION)  // tests/models/cuda_host_emulation.h stands in for CUDA
 #include <cuda_runtime.h>
 #endif
@@ -24,10 +24,12 @@ __host__ __device__ constexpr int chunk_for(int S) { return S >= 4 ? 2 : 8 / S; 
 // The forward keeps fewer steps in flight than the backward: fewer registers, more resident warps.
 __host__ __device__ constexpr int fwd_chunk_for(int S) { return S >= 4 ? 2 : 8 / S; }
 
-// A step's decay exp2(dt A log2e). kPoly: ex2_poly, whose error vanishes as the argument goes to 0
-// (its constant term is 1, its slope within 3e-7 of ln 2), so a slowly decaying state (a near 1,
-// memory of 1 / (1 - a) steps) does not gather a per-step bias over its memory; the SFU's exp2f
-// (2 ulp) did, by up to 35x the CPU float32 op's gradient error at L = 4097 (docs/performance.md).
+// A step's decay exp2(dt A log2e): the forward's output pass takes the SFU's exp2f; the backward
+// (its checkpoint pass and its gradient pass, which must agree) takes ex2_poly (kPoly), whose error
+// vanishes as the argument goes to 0 (its constant term is 1, its slope within 3e-7 of ln 2), so a
+// slowly decaying state (a near 1, memory of 1 / (1 - a) steps) does not gather a per-step bias over
+// its memory. With exp2f (2 ulp) the backward's gradient errors at L = 4097 were 5-35x the CPU float32
+// op's; with ex2_poly they are at or below it, for 0-3% more time (docs/performance.md).
 template <bool kPoly>
 __device__ __forceinline__ float scan_decay(float x) {
   if constexpr (kPoly) return ops::detail::ex2_poly(x);
@@ -129,7 +131,6 @@ __device__ __forceinline__ FwdRowPtrs fwd_row_ptrs(const SelectiveScanParams& p,
 constexpr int kAhead = 4;
 #if !defined(MDQN_CUDA_HOST_EMULATION)
 __device__ __forceinline__ void prefetch_l2(const float* q) { asm volatile("prefetch.global.L2 [%0];" ::"l"(q)); }
-__device__ __forceinline__ void prefetch_l1(const float* q) { asm volatile("prefetch.global.L1 [%0];" ::"l"(q)); }
 #endif
 
 }  // namespace mdqn::ops::cuda::detail

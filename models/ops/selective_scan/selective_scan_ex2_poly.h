@@ -1,11 +1,11 @@
 #pragma once
-// 2^x on the FMA pipe, for the states the CUDA rows forward takes off the SFU (selective_scan_rows.cuh,
-// kPoly): x = j + f with j = round(x) read from the mantissa of x + 1.5 * 2^23, a degree-5 fit of 2^f
-// on [-0.5, 0.5] (float32 relative error 1.7e-7, about ex2.approx's), and j added to the exponent
-// bits. The clamp keeps the exponent field in range: 2^-126 stands in for anything smaller (-inf and
-// NaN included: fmaxf returns its non-NaN operand), 2^126 for anything larger. A host build of the same
-// code is what tests/models/selective_scan_ex2_poly_test.cpp checks: CI has no GPU, and fmaf and the
-// integer steps round the same on both.
+// 2^x on the FMA pipe, for the CUDA backward's decays (scan_decay<true> in selective_scan_device.cuh):
+// x = j + f with j = round(x) read from the mantissa of x + 1.5 * 2^23, a degree-5 fit of 2^f on
+// [-0.5, 0.5] (float32 relative error 1.7e-7, about ex2.approx's, and exactly 1 at x = 0), and j added
+// to the exponent bits. The clamp keeps the exponent field in range: 2^-126 stands in for anything
+// smaller (-inf and NaN included: fmaxf returns its non-NaN operand), 2^126 for anything larger. A host
+// build of the same code is what tests/models/selective_scan_ex2_poly_test.cpp checks: CI has no GPU,
+// and fmaf and the integer steps round the same on both.
 #include <cmath>
 #include <cstdint>
 #include <cstring>

@@ -18,8 +18,8 @@ namespace mdqn::ops::cuda::detail {
 // Four resident blocks (32 warps per SM) where 64 registers suffice without spills (ptxas, sm_90:
 // 1 or 2 states per lane and at least 4 lanes): at RL sizes the kernel waits on memory, and more
 // warps hide more of it. The others spilled at 64 (4 states: 104 bytes) and keep three.
-// kPolyDecay: the decay of scan_decay<true> (the backward's checkpoint pass, matching its recompute).
-template <int W, int S, int KT, bool kCheckpoint, bool kPolyDecay = false>
+// The checkpoint pass takes the backward's decay (scan_decay<true>), so its states match the recompute.
+template <int W, int S, int KT, bool kCheckpoint>
 __global__ void __launch_bounds__(kScanThreads, (S <= 2 && W >= 4) ? 4 : 3)
     scan_fwd_kernel(const SelectiveScanParams p, int vec, float* __restrict__ states, int64_t n_chunks) {
   constexpr int kRows = kScanThreads / W, kPer = per_lane<W, KT>();
@@ -108,7 +108,7 @@ __global__ void __launch_bounds__(kScanThreads, (S <= 2 && W >= 4) ? 4 : 3)
       const float2 q = bc[rib][k];
 #pragma unroll
       for (int s = 0; s < S; ++s) {
-        h[s] = scan_decay<kPolyDecay>(q.x * A2[s]) * h[s] + q.y * (Bv[s][k] * Bmask[s]);
+        h[s] = scan_decay<kCheckpoint>(q.x * A2[s]) * h[s] + q.y * (Bv[s][k] * Bmask[s]);
         if constexpr (!kCheckpoint) acc[k] += Cv[s][k] * h[s];
       }
     }

@@ -73,10 +73,6 @@ struct StreamLaunch {
     kernel<<<grid, threads, 0, stream>>>(args...);
     check_launch(name);
   }
-  template <class... Params>
-  void prefer_shared(void (*kernel)(Params...)) const {
-    cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, cudaSharedmemCarveoutMaxShared);
-  }
 };
 #endif
 

@@ -1,31 +1,25 @@
 #pragma once
-// Staging of B and C tiles in shared memory for the two long-sequence forwards (chunked and rows):
-// both read B_t and C_t of all of a block's channels from shared memory, so a block loads each
-// (n, t) of its B/C group once, a tile ahead, with cp.async.
+// Staging of B and C tiles in shared memory for the chunked long-sequence forward: every channel of a
+// block reads B_t and C_t from shared memory, so a block loads each (n, t) of its B/C group once, a
+// tile ahead, with cp.async.
 #include "models/ops/selective_scan/selective_scan_chunked_util.cuh"
 #include "models/ops/selective_scan/selective_scan_kernel.cuh"
 
 namespace mdqn::ops::cuda::detail {
 
-// Stages B and C over steps [t0, t0 + kTile) into buf[B or C][n][step], the step index padded by
-// ck_pad when kPadded: 16-byte cp.async where the row allows it, else guarded scalar loads, zero past
-// L (those steps are masked to the identity anyway). kRowsHeld == 0 stages rows n < p.dstate, all the
-// chunked kernel reads; kRowsHeld > 0 stages kRowsHeld rows, zero for n >= p.dstate, since the rows
-// kernel multiplies every one of its kRowsHeld register states by its row.
-template <int kThreads, int kTile, int kRowsHeld, bool kPadded, class Buf>
+// Stages B and C of states n < p.dstate over steps [t0, t0 + kTile) into buf[B or C][n][step], the
+// step index padded by ck_pad: 16-byte cp.async where the row allows it, else guarded scalar loads,
+// zero past L (those steps are masked to the identity anyway).
+template <int kThreads, int kTile, class Buf>
 __device__ __forceinline__ void stage_bc_tile(Buf& buf, const SelectiveScanParams& p, const float* Bg, const float* Cg,
                                               int64_t t0, int vec) {
   constexpr int kQ = kTile / 4;
-  const int per = (kRowsHeld > 0 ? kRowsHeld : p.dstate) * kQ;
+  const int per = p.dstate * kQ;
   for (int idx = threadIdx.x; idx < 2 * per; idx += kThreads) {
     const int which = idx >= per, rem = idx - which * per, n = rem / kQ, q = rem % kQ;
     const float* src = which ? Cg + n * p.C_n_stride : Bg + n * p.B_n_stride;
     const int64_t ls = which ? p.C_l_stride : p.B_l_stride, t = t0 + 4 * q;
-    float* dst = &buf[which][n][kPadded ? ck_pad(4 * q) : 4 * q];
-    if (kRowsHeld > 0 && n >= p.dstate) {
-      dst[0] = dst[1] = dst[2] = dst[3] = 0.f;
-      continue;
-    }
+    float* dst = &buf[which][n][ck_pad(4 * q)];
     if ((vec & (which ? kVecC : kVecB)) && t + 4 <= p.seqlen) {
       cp_async16(dst, src + t);
     } else {
