@@ -8,6 +8,14 @@ std::vector<std::string> Env::action_names() const {
   return names;
 }
 
+RgbImage Env::render_rgb_image() const {
+  throw std::logic_error(id() + " has no RGB render");
+}
+
+int64_t Env::heuristic_action(const std::vector<float>&) const {
+  throw std::logic_error(id() + " provides no heuristic controller");
+}
+
 namespace {
 std::string join(const std::string& env_id, const std::vector<OptionIssue>& issues) {
   std::string s = env_id + " options:";

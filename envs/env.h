@@ -19,6 +19,13 @@ struct StepResult {
   bool truncated = false;
 };
 
+/// A picture of an env's current state: row-major (height, width, 3), one byte per channel.
+struct RgbImage {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> pixels;  ///< height * width * 3 bytes
+};
+
 class Env {
  public:
   virtual ~Env() = default;
@@ -31,6 +38,22 @@ class Env {
   virtual std::vector<float> reset(uint64_t seed) = 0;
   /// Advances one agent step; an action outside [0, num_actions) throws std::invalid_argument.
   virtual StepResult step(int64_t action) = 0;
+
+  // Optional capabilities. An env provides one by overriding both functions of its pair; the
+  // defaults say "not supported". Tools (videos, scripted rollouts) use only these, never the
+  // concrete env type, so a new env needs no edit outside its own folder and the registry.
+
+  /// Whether render_rgb_image() works for this env in this build (some renderers need OpenCV).
+  virtual bool has_rgb_render() const { return false; }
+  /// The current state as an RGB image; call after reset(). Default: throws std::logic_error
+  /// naming the env.
+  virtual RgbImage render_rgb_image() const;
+  /// Whether the env provides a scripted controller (heuristic_action()).
+  virtual bool has_heuristic() const { return false; }
+  /// The env's scripted controller: the action for the current state, where `observation` is the
+  /// observation the env returned last (a controller may also read state the observation hides).
+  /// Default: throws std::logic_error naming the env.
+  virtual int64_t heuristic_action(const std::vector<float>& observation) const;
 };
 
 /// Upstream-named env options (highway-env's `vehicles_count`, ...) as scalar text.

@@ -59,6 +59,14 @@ std::vector<uint8_t> AtariEnv::render_rgb() const {
   return std::vector<uint8_t>(backend_->screen(), backend_->screen() + n);
 }
 
+RgbImage AtariEnv::render_rgb_image() const {
+  RgbImage image;
+  image.width = backend_->screen_width();
+  image.height = backend_->screen_height();
+  image.pixels = render_rgb();
+  return image;
+}
+
 void AtariEnv::load_and_reset(uint64_t seed) {
   // ale-py's seed_game(): two uint32 words of SeedSequence(seed); the second, cast to int32 as
   // np.int32 does, seeds ALE (sticky actions); the first seeds the env's numpy Generator.

@@ -76,6 +76,9 @@ class AtariEnv : public Env {
   /// The current RGB screen, {screen_height, screen_width, 3} row-major (before preprocessing).
   std::vector<uint8_t> render_rgb() const;
   std::vector<int64_t> screen_shape() const;
+  /// render_rgb() as the Env hook (210 x 160 for Pong); needs no OpenCV.
+  bool has_rgb_render() const override { return true; }
+  RgbImage render_rgb_image() const override;
   /// ALE `Action` enum values behind the agent indices (Pong: 0, 1, 3, 4, 11, 12).
   const std::vector<int>& ale_action_set() const { return action_set_; }
   /// The backend in use, e.g. "ale-py 0.12.1 (embedded CPython 3.11.2)".

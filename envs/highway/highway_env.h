@@ -35,6 +35,9 @@ class HighwayEnv final : public Env {
   /// Builds a new scene from the generator's current stream (upstream's `reset()` without a seed).
   std::vector<float> reset_unseeded();
   StepResult step(int64_t action) override;
+  /// The top view of highway_render.h at its defaults (600 x 150); needs OpenCV in the build.
+  bool has_rgb_render() const override;
+  RgbImage render_rgb_image() const override;
 
   const HighwayConfig& config() const { return config_; }
   /// The vehicles, ego first, in upstream's road-list order.

@@ -58,4 +58,14 @@ std::vector<uint8_t> render_rgb(const HighwayEnv&, int, int, double) {
 }
 #endif
 
+bool HighwayEnv::has_rgb_render() const { return can_render(); }
+
+RgbImage HighwayEnv::render_rgb_image() const {
+  RgbImage image;
+  image.width = 600;
+  image.height = 150;
+  image.pixels = render_rgb(*this, image.width, image.height);
+  return image;
+}
+
 }  // namespace mdqn::envs::highway

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "envs/env_options.h"
+#include "envs/lunar_lander/lunar_heuristic.h"
 
 namespace mdqn::envs {
 
@@ -40,6 +41,10 @@ LunarLander::LunarLander(LunarLanderOptions options) : options_(options) {
 
 std::vector<std::string> LunarLander::action_names() const {
   return {"noop", "left_engine", "main_engine", "right_engine"};
+}
+
+int64_t LunarLander::heuristic_action(const std::vector<float>& observation) const {
+  return lunar::heuristic_action(observation);
 }
 
 NumpyRng& LunarLander::rng() {

@@ -46,6 +46,12 @@ class LunarLander : public Env {
   /// std::logic_error before the first reset. Stepping after termination repeats upstream's
   /// latched outcome (spec §5).
   StepResult step(int64_t action) override;
+  /// The scene of lunar_render.h (600 x 400); needs OpenCV in the build.
+  bool has_rgb_render() const override;
+  RgbImage render_rgb_image() const override;
+  /// Upstream's `heuristic` controller (lunar_heuristic.h) on the observation.
+  bool has_heuristic() const override { return true; }
+  int64_t heuristic_action(const std::vector<float>& observation) const override;
 
   // Introspection for tests, rendering and parity tools (not part of the Env contract).
   /// The observation before narrowing to float, as used for shaping.

@@ -68,3 +68,17 @@ std::vector<uint8_t> render_rgb(const LunarLander&) {
 #endif
 
 }  // namespace mdqn::envs::lunar
+
+namespace mdqn::envs {
+
+bool LunarLander::has_rgb_render() const { return lunar::can_render(); }
+
+RgbImage LunarLander::render_rgb_image() const {
+  RgbImage image;
+  image.width = 600;
+  image.height = 400;
+  image.pixels = lunar::render_rgb(*this);
+  return image;
+}
+
+}  // namespace mdqn::envs

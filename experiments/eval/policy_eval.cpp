@@ -10,16 +10,10 @@
 #include <stdexcept>
 
 #include "core/sequence_window.h"
-#include "envs/highway/highway_env.h"
-#include "envs/highway/highway_render.h"
-#include "envs/lunar_lander/lunar_render.h"
 #include "envs/registry.h"
 #include "experiments/eval/video_writer.h"
 #include "experiments/tables/json_value.h"
 #include "models/export/policy_export.h"
-#ifdef MDQN_HAVE_ALE
-#include "envs/atari/atari_env.h"
-#endif
 
 namespace mdqn::experiments {
 namespace {
@@ -38,26 +32,27 @@ const JsonValue& member(const JsonValue& root, const std::string& key, JsonValue
   return *v;
 }
 
-// RGB frame of the env's current state, or an empty vector when the env has no renderer. Add new renderers here (and to the error message in run_policy_eval).
-std::vector<uint8_t> render(const envs::Env& env, int& width, int& height) {
-  if (const auto* hw = dynamic_cast<const envs::highway::HighwayEnv*>(&env)) {
-    width = 600;
-    height = 150;
-    return envs::highway::render_rgb(*hw, width, height);
+// The registered envs whose RGB render works in this build, each asked through a default-made
+// instance (only on the error path; an env that cannot be made here is left out).
+std::string envs_with_rgb_render() {
+  std::string ids;
+  for (const std::string& id : envs::registered_ids()) {
+    try {
+      if (envs::make(id)->has_rgb_render()) ids += (ids.empty() ? "" : ", ") + id;
+    } catch (const std::exception&) {
+    }
   }
-  if (const auto* lunar = dynamic_cast<const envs::LunarLander*>(&env)) {
-    width = 600;
-    height = 400;
-    return envs::lunar::render_rgb(*lunar);
-  }
-#ifdef MDQN_HAVE_ALE
-  if (const auto* atari = dynamic_cast<const envs::AtariEnv*>(&env)) {
-    width = 160;
-    height = 210;
-    return atari->render_rgb();
-  }
-#endif
-  return {};
+  return ids.empty() ? "none in this build" : ids;
+}
+
+// RGB frame of the env's current state; every frame of a video must keep the first one's size.
+std::vector<uint8_t> render(const envs::Env& env, int width, int height) {
+  envs::RgbImage image = env.render_rgb_image();
+  if (image.width != width || image.height != height)
+    throw std::runtime_error("--video: env " + env.id() + " rendered " + std::to_string(image.width) + "x" +
+                             std::to_string(image.height) + " after " + std::to_string(width) + "x" +
+                             std::to_string(height));
+  return std::move(image.pixels);
 }
 
 }  // namespace
@@ -96,13 +91,14 @@ PolicyEvalResult run_policy_eval(const PolicyEvalOptions& o) {
                                 shape_str(m.obs_shape) + " and " + std::to_string(m.num_actions) + " (trained on " +
                                 m.env_id + ")");
   std::unique_ptr<VideoWriter> video;
-  std::vector<uint8_t> frame;
   if (!o.video_path.empty()) {
+    if (!env->has_rgb_render())
+      throw std::invalid_argument("--video: env " + r.env_id + " has no RGB render yet (videos: " +
+                                  envs_with_rgb_render() + ")");
     env->reset(o.seed);  // a renderer needs a scene; the episodes reset again
-    frame = render(*env, r.video_width, r.video_height);
-    if (frame.empty())
-      throw std::invalid_argument("--video: env " + r.env_id +
-                                  " has no RGB render yet (videos: highway-fast-v0, LunarLander-v3, and ALE/Pong-v5 where ALE is built)");
+    const envs::RgbImage first = env->render_rgb_image();
+    r.video_width = first.width;
+    r.video_height = first.height;
     video = std::make_unique<VideoWriter>(o.video_path, r.video_width, r.video_height, o.fps);
   }
   torch::jit::Module policy = torch::jit::load(o.policy_path, torch::kCPU);

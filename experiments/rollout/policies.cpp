@@ -1,21 +1,13 @@
-// Scripted policies of `mdqn rollout`; heuristics are looked up by env id (one line per env).
+// Scripted policies of `mdqn rollout`; heuristics are the envs' own (Env::heuristic_action).
 #include "experiments/rollout/policies.h"
 
-#include <map>
 #include <stdexcept>
 
-#include "envs/lunar_lander/lunar_heuristic.h"
+#include "envs/registry.h"
 
 namespace mdqn::experiments {
 
 namespace {
-
-const std::map<std::string, HeuristicFn>& heuristics() {
-  static const std::map<std::string, HeuristicFn> table = {
-      {"LunarLander-v3", envs::lunar::heuristic_action},
-  };
-  return table;
-}
 
 class RandomPolicy : public ScriptedPolicy {
  public:
@@ -38,11 +30,11 @@ class ConstantPolicy : public ScriptedPolicy {
 
 class HeuristicPolicy : public ScriptedPolicy {
  public:
-  explicit HeuristicPolicy(HeuristicFn f) : f_(std::move(f)) {}
-  int64_t act(const std::vector<float>& obs) override { return f_(obs); }
+  explicit HeuristicPolicy(const envs::Env& env) : env_(env) {}
+  int64_t act(const std::vector<float>& obs) override { return env_.heuristic_action(obs); }
 
  private:
-  HeuristicFn f_;
+  const envs::Env& env_;
 };
 
 std::string join(const std::vector<std::string>& v) {
@@ -53,15 +45,14 @@ std::string join(const std::vector<std::string>& v) {
 
 }  // namespace
 
-std::optional<HeuristicFn> heuristic_for(const std::string& env_id) {
-  const auto it = heuristics().find(env_id);
-  if (it == heuristics().end()) return std::nullopt;
-  return it->second;
-}
-
 std::vector<std::string> envs_with_heuristic() {
   std::vector<std::string> ids;
-  for (const auto& kv : heuristics()) ids.push_back(kv.first);
+  for (const std::string& id : envs::registered_ids()) {
+    try {
+      if (envs::make(id)->has_heuristic()) ids.push_back(id);
+    } catch (const std::exception&) {
+    }
+  }
   return ids;
 }
 
@@ -70,11 +61,10 @@ std::unique_ptr<ScriptedPolicy> make_policy(const std::string& spec, const envs:
   if (spec == "random") return std::make_unique<RandomPolicy>(n, seed);
   if (spec == "noop") return std::make_unique<ConstantPolicy>(0);
   if (spec == "heuristic") {
-    auto h = heuristic_for(env.id());
-    if (!h)
+    if (!env.has_heuristic())
       throw std::invalid_argument("--policy heuristic: env '" + env.id() + "' provides no heuristic; envs with one: " +
                                   join(envs_with_heuristic()));
-    return std::make_unique<HeuristicPolicy>(*h);
+    return std::make_unique<HeuristicPolicy>(env);
   }
   const std::string prefix = "constant:";
   if (spec.compare(0, prefix.size(), prefix) == 0) {
