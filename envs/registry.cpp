@@ -7,6 +7,7 @@
 #ifdef MDQN_HAVE_ALE
 #include "envs/atari/atari_env.h"
 #endif
+#include "envs/cartpole/cartpole.h"
 #include "envs/highway/highway_env.h"
 #include "envs/lunar_lander/lunar_lander.h"
 
@@ -20,6 +21,7 @@ const std::map<std::string, Factory>& factories() {
   static const std::map<std::string, Factory> table = {
       {"highway-fast-v0", [](const EnvOptions& o) { return std::make_unique<highway::HighwayEnv>(highway::highway_config_from_options(o)); }},
       {"LunarLander-v3", [](const EnvOptions& o) { return std::make_unique<LunarLander>(parse_lunar_lander_options(o)); }},
+      {"CartPole-v1", [](const EnvOptions& o) { return std::make_unique<CartPole>(parse_cartpole_options(o)); }},
 #ifdef MDQN_HAVE_ALE  // a configured ALE backend (cmake/Ale.cmake); else these ids are unknown
       {"ALE/Pong-v5", [](const EnvOptions& o) { return std::make_unique<AtariEnv>(parse_atari_options("ALE/Pong-v5", o)); }},
       {"PongNoFrameskip-v4", [](const EnvOptions& o) { return std::make_unique<AtariEnv>(parse_atari_options("PongNoFrameskip-v4", o)); }},

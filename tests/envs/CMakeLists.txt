@@ -6,6 +6,7 @@ mdqn_add_test_binary(mdqn_envs_tests mdqn::envs SOURCES
   lunar_exact_test.cpp
   lunar_engine_test.cpp
   lunar_parity_test.cpp
+  cartpole_test.cpp
   env_hooks_test.cpp
 )
 # Atari tests only where an ALE backend was configured (cmake/Ale.cmake).
