@@ -1,4 +1,5 @@
-# mdqn_experiments: the CLI, sweep runner, statistics, tables, benchmarks; and the `mdqn` binary.
+# mdqn_experiments: the CLI, sweep runner, statistics, tables; mdqn_bench (bench/): the benchmarks;
+# and the `mdqn` binary.
 add_library(mdqn_experiments
   cli/run_cli.cpp
   cli/cmd_rollout.cpp
@@ -11,7 +12,6 @@ add_library(mdqn_experiments
   rollout/rollout.cpp
   cli/cmd_version.cpp
   cli/cmd_config.cpp
-  cli/cmd_bench.cpp
   cli/cmd_train.cpp
   cli/cmd_sweep.cpp
   sweep/sweep_spec.cpp
@@ -20,17 +20,6 @@ add_library(mdqn_experiments
   sweep/sweep_runner.cpp
   sweep/run_markers.cpp
   sweep/run_filter.cpp
-  bench/bench_report.cpp
-  bench/benchmarks.cpp
-  bench/bench_blas.cpp
-  bench/bench_train.cpp
-  bench/bench_train_cuda.cpp
-  bench/python_reference.cpp
-  bench/bench_scan.cpp
-  bench/bench_env.cpp
-  bench/bench_scan_cuda.cpp
-  bench/bench_population.cpp
-  bench/bench_replay.cpp
   cli/cmd_table.cpp
   cli/cmd_rescore.cpp
   rescore/rescore.cpp
@@ -47,8 +36,7 @@ add_library(mdqn_experiments
 )
 add_library(mdqn::experiments ALIAS mdqn_experiments)
 target_include_directories(mdqn_experiments PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(mdqn_experiments PRIVATE MDQN_VERSION="${PROJECT_VERSION}"
-  MDQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # to find scripts/bench/ next to the sources
+target_compile_definitions(mdqn_experiments PRIVATE MDQN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mdqn_experiments PUBLIC mdqn::core CLI11::CLI11 box2d::box2d)
 if(MDQN_HAVE_OPENCV)
   target_link_libraries(mdqn_experiments PRIVATE ${OpenCV_LIBS})
@@ -56,8 +44,10 @@ if(MDQN_HAVE_OPENCV)
 endif()
 mdqn_set_warnings(mdqn_experiments)
 
+add_subdirectory(bench)
+
 add_executable(mdqn apps/mdqn_main.cpp)
-target_link_libraries(mdqn PRIVATE mdqn::experiments)
+target_link_libraries(mdqn PRIVATE mdqn::experiments mdqn::bench)
 mdqn_set_warnings(mdqn)
 # The binary sits at the top of the build tree: build/mdqn.
 set_target_properties(mdqn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

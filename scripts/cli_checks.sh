@@ -119,6 +119,15 @@ check "table: --allow-incomplete says so" 0 "$mdqn" table "$tmp/tab" --reference
 contains "incomplete line" "incomplete: 1 of 2 runs (1 missing)"
 check "bench population: --graph needs cuda" 2 "$mdqn" bench population --graph --quick
 contains "graph flag named" "--graph needs --device cuda"
+# The benchmarks (experiments/bench/): the heavy shapes sit behind --large, documented in --help.
+check "bench scan --help" 0 "$mdqn" bench scan --help
+contains "bench scan names --large" "--large"
+check "bench population --help" 0 "$mdqn" bench population --help
+contains "bench population names --large" "--large"
+check "bench all: --large without --full" 2 "$mdqn" bench all --large
+contains "large needs full named" "--large needs --full"
+check "bench blas --json" 0 "$mdqn" bench blas --quick --json "$tmp/bench.json"
+check "bench blas wrote its JSON" 0 grep -q '"benchmarks"' "$tmp/bench.json"
 
 echo "cli checks: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

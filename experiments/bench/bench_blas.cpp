@@ -11,7 +11,7 @@ std::vector<BenchReport> bench_blas(const BenchOptions& o) {
   r.notes.push_back("BLAS loaded: " + info.blas);
   r.notes.push_back("intra-op threads: " + std::to_string(info.intra_op_threads));
   for (int n : {128, 512}) {
-    const int reps = o.quick ? 3 : std::max(3, o.repeats / 2);
+    const int reps = o.quick ? 3 : std::max(3, repeats_or(o, 20) / 2);
     const double g = models::matmul_gflops(n, reps);
     r.rows.push_back({std::to_string(n) + "x" + std::to_string(n) + " matmul", g, g, g, "GFLOP/s", reps});
   }

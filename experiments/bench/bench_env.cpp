@@ -151,7 +151,7 @@ std::vector<BenchReport> bench_env(const BenchOptions& o) {
     BenchReport r;
     r.title = "env steps/s: " + id + " (uniform random policy, one thread, resets included)";
     auto env = envs::make(id);
-    const int samples = o.quick ? 3 : std::max(3, o.repeats);
+    const int samples = o.quick ? 3 : std::max(3, repeats_or(o, 20));
     const Rates cpp = measure(*env, samples, o.quick ? 0.05 : 0.1);
     r.rows.push_back(rate_row("C++ (wall clock)", cpp.wall));
     r.rows.push_back(rate_row("C++ (thread CPU time)", cpp.cpu));

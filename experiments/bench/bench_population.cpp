@@ -178,8 +178,10 @@ int bench_population_child(const BenchOptions& o) {
 
 std::vector<BenchReport> bench_population(const BenchOptions& options) {
   BenchOptions o = options;
-  if (o.threads < 1) o.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const bool cuda = o.device == "cuda";
+  // On the CPU one intra-op thread, run.threads' default, as each separate process has: on a shared
+  // machine a second thread that waits for a busy core stalls every parallel region.
+  if (o.threads < 1) o.threads = cuda ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : 1;
   // The trainer's per-run info lines would bury the table.
   core::log::set_level(core::log::Level::kWarn);
   BenchReport r;
@@ -194,9 +196,11 @@ std::vector<BenchReport> bench_population(const BenchOptions& options) {
   std::vector<std::string> kinds = models::kEncoderKinds;
   if (!o.model.empty()) kinds = {o.model};
   std::vector<int64_t> sizes = o.members;
-  if (sizes.empty()) sizes = o.quick ? std::vector<int64_t>{1, 3} : cuda ? std::vector<int64_t>{1, 5, 15, 60}
-                                                                         : std::vector<int64_t>{1, 5, 15};
-  const int64_t steps = o.steps > 0 ? o.steps : o.quick ? 20 : cuda ? 300 : 60;
+  if (sizes.empty())
+    sizes = o.quick ? std::vector<int64_t>{1, 3}
+            : cuda  ? std::vector<int64_t>{1, 5, 15, 60}
+                    : o.large ? std::vector<int64_t>{1, 5, 15} : std::vector<int64_t>{1, 5};
+  const int64_t steps = o.steps > 0 ? o.steps : o.quick ? 20 : cuda ? 300 : o.large ? 60 : 30;
   r.notes.push_back("each row: P runs (seeds 0..P-1, clips 1.0/0.5/0.1) for " + std::to_string(steps) +
                     " timed env steps, each acting, stepping the envs, sampling every run's replay and one update of "
                     "every run; the replay fill (learning_starts = 200) and the first " + std::to_string(kWarmupSteps) +
@@ -209,7 +213,7 @@ std::vector<BenchReport> bench_population(const BenchOptions& options) {
                     "aggregate = their steps / the slowest one's time (up to P = " +
                     std::to_string(o.separate_max) + ")");
   // Rounds alternate the two sides, so that a slow spell of the machine hits both; medians.
-  const int rounds = o.quick ? 1 : std::max(1, std::min(o.repeats, 3));
+  const int rounds = o.repeats > 0 ? o.repeats : (o.large && !o.quick) ? 3 : 1;
   for (const std::string& kind : kinds) {
     for (int64_t P : sizes) {
       const bool separate = P <= o.separate_max;

@@ -110,7 +110,7 @@ BenchReport run_case(const ReplayCase& c, const BenchOptions& o) {
     for (auto& v : td) v = rng.uniform01() * 2.0;
     b.update_priorities(s.indices, td);
   };
-  const int reps = o.quick ? 3 : std::max(5, o.repeats / 2);
+  const int reps = o.quick ? 3 : std::max(5, repeats_or(o, 20) / 2);
   const auto cycle_rows = time_us("add + sample(64) + update_priorities", reps, cycles, [&] {
     for (int64_t k = 0; k < cycles; ++k) cycle();
   });

@@ -35,8 +35,9 @@ struct BenchReport {
 
 /// Options common to every benchmark.
 struct BenchOptions {
-  int repeats = 20;      ///< measured repeats per row (after warm-up)
+  int repeats = 0;       ///< --repeats: measured repeats per row after warm-up (0: each benchmark's own)
   bool quick = false;    ///< smaller shapes / fewer repeats, for CI smoke runs
+  bool large = false;    ///< --large: also the heavy shapes (scan, population), beyond the 2-minute default
   std::string env;       ///< --env ID for env/train benchmarks ("" = each benchmark's default set)
   std::string model;     ///< --model KIND for the train benchmark ("" = every kind)
   bool vs_python = false;///< also run the Python reference in the same invocation and print ratios
@@ -49,6 +50,9 @@ struct BenchOptions {
   int64_t separate_max = 15;     ///< --separate-max: largest P also run as P separate processes
   int64_t seed = 0;              ///< --seed of a --child run
 };
+
+/// --repeats when given, else `fallback` (the benchmark's default).
+inline int repeats_or(const BenchOptions& o, int fallback) { return o.repeats > 0 ? o.repeats : fallback; }
 
 /// Times `fn` `repeats` times after `warmup` calls; returns a row in milliseconds.
 BenchRow time_ms(const std::string& name, int repeats, int warmup, const std::function<void()>& fn);

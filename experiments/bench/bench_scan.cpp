@@ -161,14 +161,17 @@ std::vector<BenchReport> bench_scan(const BenchOptions& o) {
                     " (the widest this CPU and build have, detected at run time)");
   r.notes.push_back("[wall] = steady clock, [cpu] = this process's CPU time over the same samples");
   r.notes.push_back("the two sides of each ratio are sampled in turns, so a slow spell of the machine hits both");
-  const int reps = o.quick ? 3 : o.repeats;
-  scan_rows(r, 64, 256, 8, 32, reps, o.quick ? 3 : std::max(3, o.repeats / 2), 1);
-  // The reference materialises several (16, 1024, 1024, 16) float tensors (about 1 GiB each) and
-  // keeps every step's state for autograd: one cold run is all it gets.
+  const int reps = o.quick ? 3 : repeats_or(o, 20);
+  scan_rows(r, 64, 256, 8, 32, reps, o.quick ? 3 : std::max(3, reps / 2), 1);
+  // A long sequence: the reference materialises several (Bsz, D, L, N) float tensors and keeps every
+  // step's state for autograd, so it gets one cold run (about a minute at (16, 256, 256, 16) on 2
+  // cores). At (16, 1024, 1024, 16) those are about 1 GiB each (some 12 GB, over 10 minutes): only
+  // with --large.
   if (o.quick)
-    scan_rows(r, 16, 256, 256, 16, 2, 1, 0);
+    scan_rows(r, 16, 128, 128, 16, 2, 1, 0);
   else
-    scan_rows(r, 16, 1024, 1024, 16, 3, 1, 0);
+    scan_rows(r, 16, 256, 256, 16, 3, 1, 0);
+  if (o.large && !o.quick) scan_rows(r, 16, 1024, 1024, 16, 3, 1, 0);
   const std::string enc = " encoder fwd+bwd (B 64, T 8, obs 25, d_model 128)";
   const auto [lstm, mamba] =
       time_interleaved("lstm" + enc, encoder_step("lstm"), 1, "mamba" + enc, encoder_step("mamba"), reps, 3);

@@ -148,7 +148,7 @@ std::vector<BenchReport> bench_scan_cuda(const BenchOptions& o) {
     r.notes.push_back("no CUDA device: nothing measured");
     return {r};
   }
-  const int reps = o.quick ? 3 : std::max(3, o.repeats);
+  const int reps = o.quick ? 3 : std::max(3, repeats_or(o, 20));
   {  // the measured copy ceiling: bytes read + written by a 1 GiB device-to-device copy
     torch::Tensor a = torch::empty({1 << 28}, torch::TensorOptions().device(torch::kCUDA));
     torch::Tensor b = torch::empty_like(a);

@@ -161,7 +161,7 @@ void tensorboard_rows(const BenchOptions& o, const std::string& env_id, BenchRep
   const std::string model = o.model.empty() ? "dqn" : o.model;
   // About 2 s a round with dqn; the sequence encoders' steps are 20-40x longer.
   const int64_t steps = o.steps > 0 ? o.steps : (o.quick || model != "dqn") ? 300 : 3000;
-  const int rounds = o.quick ? 3 : std::max(5, o.repeats / 2);
+  const int rounds = o.quick ? 3 : std::max(3, repeats_or(o, 10) / 2);
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("mdqn-bench-tensorboard-" + std::to_string(::getpid()))).string();
   core::log::set_level(core::log::Level::kWarn);  // the trainer's info lines would bury the table
@@ -228,7 +228,7 @@ std::vector<BenchReport> bench_train(const BenchOptions& o) {
   r.notes.push_back("allocator: " + core::tune_allocator() + " (the Python reference gets the same via MALLOC_*_)");
   r.notes.push_back("update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW");
   torch::set_num_threads(1);
-  const int repeats = o.quick ? 3 : std::max(3, o.repeats / 4);
+  const int repeats = o.quick ? 3 : std::max(3, repeats_or(o, 20) / 4);
   for (const auto& m : kinds) {
     auto s = make_setup(env_id, m);
     if (&m == &kinds.front()) r.rows.push_back(actor_overhead_row(*s, repeats));

@@ -43,7 +43,7 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
       "then one host copy of the checks, loss and |td|; random batch of the env's observation shape");
   std::vector<std::string> kinds = models::kEncoderKinds;
   if (!o.model.empty()) kinds = {o.model};
-  const int rounds = o.quick ? 3 : std::max(3, o.repeats / 2);
+  const int rounds = o.quick ? 3 : std::max(3, repeats_or(o, 20) / 2);
   const int64_t n = o.quick ? 10 : 50;
   for (const std::string& kind : kinds) {
     core::ExperimentConfig cfg;

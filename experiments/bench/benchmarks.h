@@ -12,6 +12,7 @@ struct Benchmark {
   std::string name;         ///< subcommand name: blas, scan, replay, env, train
   std::string description;  ///< one line for --help
   std::function<std::vector<BenchReport>(const BenchOptions&)> run;
+  std::string large;        ///< --help of its --large flag (the heavy shapes); "" when it has none
 };
 
 /// Every benchmark, in the order `mdqn bench all` runs them.

@@ -16,7 +16,6 @@ inline constexpr int kExitBadInput = 2;
 
 void add_version_command(CLI::App& app, int& exit_code);
 void add_config_command(CLI::App& app, int& exit_code);
-void add_bench_command(CLI::App& app, int& exit_code);
 void add_rollout_command(CLI::App& app, int& exit_code);
 void add_train_command(CLI::App& app, int& exit_code);
 void add_sweep_command(CLI::App& app, int& exit_code);
@@ -29,7 +28,12 @@ void add_eval_command(CLI::App& app, int& exit_code);
 /// std::invalid_argument naming it.
 std::map<std::string, std::string> parse_env_option_args(const std::vector<std::string>& args);
 
-/// Parses argv and runs the chosen subcommand; returns the process exit code.
-int run_cli(int argc, char** argv);
+/// Registers one more subcommand, as the add_* above do (e.g. add_bench_command of mdqn_bench,
+/// experiments/bench/bench_command.h, which only the mdqn binary links).
+using AddCommand = void (*)(CLI::App& app, int& exit_code);
+
+/// Parses argv and runs the chosen subcommand; returns the process exit code. `more`: subcommands
+/// of libraries mdqn_experiments does not link, registered after the built-in ones.
+int run_cli(int argc, char** argv, const std::vector<AddCommand>& more = {});
 
 }  // namespace mdqn::experiments

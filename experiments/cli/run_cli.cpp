@@ -17,7 +17,7 @@ std::map<std::string, std::string> parse_env_option_args(const std::vector<std::
   return options;
 }
 
-int run_cli(int argc, char** argv) {
+int run_cli(int argc, char** argv, const std::vector<AddCommand>& more) {
   core::tune_allocator();
   CLI::App app{"mdqn: deep Q-learning with sequence encoders (Mamba, LSTM, Transformer, DQN) in C++/LibTorch.\n"
                "Reproduces 'Latent Mamba-DQN' (Ryu, Sohn, Kim, Appl. Sci. 2025). See README.md and docs/."};
@@ -28,7 +28,6 @@ int run_cli(int argc, char** argv) {
   int exit_code = kExitOk;
   add_version_command(app, exit_code);
   add_config_command(app, exit_code);
-  add_bench_command(app, exit_code);
   add_rollout_command(app, exit_code);
   add_train_command(app, exit_code);
   add_sweep_command(app, exit_code);
@@ -36,6 +35,7 @@ int run_cli(int argc, char** argv) {
   add_rescore_command(app, exit_code);
   add_export_command(app, exit_code);
   add_eval_command(app, exit_code);
+  for (const AddCommand add : more) add(app, exit_code);
   app.parse_complete_callback([&] { core::log::set_level(core::log::parse_level(level)); });
   try {
     app.parse(argc, argv);
