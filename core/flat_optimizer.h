@@ -3,7 +3,7 @@
 // two contiguous tensors, so zeroing the gradients, the global gradient norm, clipping and the
 // optimizer step are a handful of tensor ops per update instead of a dozen per parameter tensor.
 // At RL sizes (1e5 parameters, one update per env step) LibTorch's per-op dispatch is a large share
-// of the update (about 18% of a Mamba update in the profile of docs/performance.md), and the usual
+// of the update (about 18% of a Mamba update in a perf profile), and the usual
 // per-parameter loops pay it a dozen times per tensor.
 //
 // The step applies exactly torch::optim::Adam / AdamW's element-wise formulas in the same order
