@@ -31,7 +31,7 @@ include(Dependencies)
 include(Warnings)
 include(CudaOps)
 
-# Dependencies point down only: envs, replay, models <- core <- experiments (architecture.md §1).
+# Dependencies point down only: envs, replay, models <- core <- experiments (and its bench/).
 add_subdirectory(envs)
 add_subdirectory(replay)
 add_subdirectory(models)

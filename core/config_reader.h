@@ -1,6 +1,6 @@
 #pragma once
 // Strict, layered YAML reader: typed reads with rules, key-path tracking, unknown-key rejection and
-// `include:` composition, every problem reported with file:line (anchors.md §3.4).
+// `include:` composition, every problem reported with file:line (docs/configuration.md).
 #include <cstdint>
 #include <functional>
 #include <memory>

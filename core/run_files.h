@@ -1,5 +1,5 @@
 #pragma once
-// Files of a run directory (architecture.md §3.4): atomic writes, summary.json, the metrics CSV.
+// Files of a run directory (docs/architecture.md): atomic writes, summary.json, the metrics CSV.
 #include <chrono>
 #include <cstdint>
 #include <map>

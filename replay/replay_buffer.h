@@ -1,6 +1,6 @@
 #pragma once
 // The replay buffer the DQN learner talks to: full-state-sequence storage (each observation stored
-// once) plus a uniform or prioritized sampler, returning LibTorch batches (architecture.md §2).
+// once) plus a uniform or prioritized sampler, returning LibTorch batches (docs/replay.md).
 #include <cstdint>
 #include <memory>
 #include <string>

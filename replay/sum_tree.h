@@ -1,7 +1,7 @@
 #pragma once
 // Blocked sum tree over a fixed number of non-negative float32 leaves with double-precision sums:
 // O(log N + B) updates, prefix-sum search and stratified sampling for proportional PER (Schaul et al.
-// 2016, specs §D.2), optionally with the smallest positive leaf for global-max IS normalisation.
+// 2016), optionally with the smallest positive leaf for global-max IS normalisation.
 #include <cstdint>
 #include <vector>
 

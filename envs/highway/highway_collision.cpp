@@ -1,5 +1,5 @@
 // Ego collision handling: the swept separating-axis test of highway-env's
-// utils.are_polygons_intersecting and RoadObject.handle_collisions (spec §10).
+// utils.are_polygons_intersecting and RoadObject.handle_collisions.
 #include <cmath>
 #include <limits>
 

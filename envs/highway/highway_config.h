@@ -1,6 +1,6 @@
 #pragma once
 // highway-fast-v0 configuration with highway-env's key names and defaults (highway-env 1.12.1,
-// HighwayEnvFast.default_config merged over HighwayEnv and AbstractEnv; shared/specs §2).
+// HighwayEnvFast.default_config merged over HighwayEnv and AbstractEnv).
 #include <vector>
 
 #include "envs/env.h"

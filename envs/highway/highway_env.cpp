@@ -27,7 +27,7 @@ std::vector<float> HighwayEnv::reset_unseeded() {
 }
 
 void HighwayEnv::build_scene() {
-  // Vehicle.create_random (spec §5): each vehicle is placed ahead of every vehicle spawned so far,
+  // Vehicle.create_random: each vehicle is placed ahead of every vehicle spawned so far,
   // whatever its lane. Draw order per vehicle: lane, speed (traffic), spacing jitter, then delta.
   road_ = Road(config_.lanes_count);
   const int n = config_.lanes_count;
@@ -83,7 +83,7 @@ double lmap(double v, double x0, double x1, double y0, double y1) { return y0 + 
 
 std::vector<float> HighwayEnv::observe() const {
   // KinematicObservation defaults: features presence, x, y, vx, vy; 5 rows; ego row absolute,
-  // others relative, sorted by |longitudinal distance|, nothing behind 2 lengths (spec §11).
+  // others relative, sorted by |longitudinal distance|, nothing behind 2 lengths.
   const std::vector<Vehicle>& vs = road_.vehicles();
   const Vehicle& e = vs[0];
   struct Candidate {

@@ -1,6 +1,6 @@
 #pragma once
 // highway-fast-v0 (highway-env 1.12.1, HighwayEnvFast): reset/spawn, the 5-frame agent step,
-// KinematicObservation (5 x 5), the normalised reward and termination. Spec: shared/specs/highway-fast-v0.md.
+// KinematicObservation (5 x 5), the normalised reward and termination.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -108,7 +108,7 @@ void Road::apply_meta_action(MetaAction a) {
   switch (a) {
     case MetaAction::kLaneLeft:
     case MetaAction::kLaneRight: {
-      // Lane changes start from the current target lane, not the current lane (spec §7.1).
+      // Lane changes start from the current target lane, not the current lane (as upstream's).
       const int step = a == MetaAction::kLaneRight ? 1 : -1;
       const int t = std::min(std::max(e.target_lane + step, 0), lanes_ - 1);
       if (reachable(t, e.x, e.y)) e.target_lane = t;

@@ -1,8 +1,8 @@
 #pragma once
 // The straight multi-lane road of highway-fast-v0 and the vehicles on it: kinematic bicycle model,
 // MDPVehicle (ego) and IDMVehicle (IDM + MOBIL) controllers, neighbour search and ego collisions.
-// Port of highway-env 1.12.1 (github.com/Farama-Foundation/HighwayEnv); shared/specs/highway-fast-v0.md
-// §4, §6-§10. Arithmetic follows upstream's order of operations so that results match bit for bit.
+// Port of highway-env 1.12.1 (github.com/Farama-Foundation/HighwayEnv). Arithmetic follows upstream's
+// order of operations so that results match bit for bit.
 #include <cstdint>
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Constants of Gymnasium's LunarLander-v3 (gymnasium/envs/box2d/lunar_lander.py, v1.4.0), in the
-// upstream's pixel units where upstream uses pixels. Spec: shared/specs/lunar-lander-v3.md §1.
+// upstream's pixel units where upstream uses pixels.
 namespace mdqn::envs::lunar {
 
 inline constexpr double kFps = 50.0;

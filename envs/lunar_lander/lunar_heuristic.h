@@ -1,6 +1,6 @@
 #pragma once
 // The scripted controller of Gymnasium's lunar_lander.py (`heuristic`), discrete variant: upstream's
-// demo and unit-test policy (spec lunar-lander-v3.md §10). Mean return ~240 on LunarLander-v3.
+// demo and unit-test policy. Mean return ~240 on LunarLander-v3.
 #include <cstdint>
 #include <vector>
 

@@ -1,5 +1,5 @@
-// LunarLander-v3 reset/step on Box2D 2.4.1, following gymnasium/envs/box2d/lunar_lander.py v1.4.0
-// (spec lunar-lander-v3.md §3-§7, §9). Maths in double, narrowed to float only at the Box2D boundary.
+// LunarLander-v3 reset/step on Box2D 2.4.1, following gymnasium/envs/box2d/lunar_lander.py v1.4.0.
+// Maths in double, narrowed to float only at the Box2D boundary.
 #include "envs/lunar_lander/lunar_lander.h"
 
 #include <cmath>
@@ -109,7 +109,7 @@ StepResult LunarLander::physics_step(int action) {
   const double angle = hull->GetAngle();
   const double tip0 = std::sin(angle), tip1 = std::cos(angle);
   const double side0 = -tip1, side1 = tip0;
-  // Two dispersion draws on every step, whatever the action (spec §3.2).
+  // Two dispersion draws on every step, whatever the action (as upstream's step).
   const double d0 = rng_->uniform(-1.0, +1.0) / kScale;
   const double d1 = rng_->uniform(-1.0, +1.0) / kScale;
 

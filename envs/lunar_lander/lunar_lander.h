@@ -1,6 +1,6 @@
 #pragma once
 // Gymnasium LunarLander-v3 (discrete) on Box2D 2.4.1: a port of gymnasium/envs/box2d/lunar_lander.py
-// v1.4.0 with default kwargs, TimeLimit(1000) included. Spec: shared/specs/lunar-lander-v3.md.
+// v1.4.0 with default kwargs, TimeLimit(1000) included.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -17,7 +17,7 @@ namespace mdqn::envs {
 /// Upstream kwargs (same names); only the discrete variant is built.
 struct LunarLanderOptions {
   double gravity = -10.0;          ///< m/s^2, must satisfy -12 < gravity < 0 (upstream asserts)
-  bool enable_wind = false;        ///< wind force and turbulence torque while no leg touches (spec §9)
+  bool enable_wind = false;        ///< wind force and turbulence torque while no leg touches
   double wind_power = 15.0;        ///< N, upstream recommends [0, 20]
   double turbulence_power = 1.5;   ///< N*m, upstream recommends [0, 2]
   int64_t max_episode_steps = 1000;  ///< TimeLimit: truncated on this agent step after reset
@@ -44,7 +44,7 @@ class LunarLander : public Env {
   std::vector<float> reset_unseeded();
   /// One agent step. Throws std::invalid_argument for an action outside [0, 3] and
   /// std::logic_error before the first reset. Stepping after termination repeats upstream's
-  /// latched outcome (spec §5).
+  /// latched outcome.
   StepResult step(int64_t action) override;
   /// The scene of lunar_render.h (600 x 400); needs OpenCV in the build.
   bool has_rgb_render() const override;
@@ -56,7 +56,7 @@ class LunarLander : public Env {
   // Introspection for tests, rendering and parity tools (not part of the Env contract).
   /// The observation before narrowing to float, as used for shaping.
   const std::array<double, 8>& state() const { return state_; }
-  /// Shaping of the current state (spec §7.1); the previous step's value after a step.
+  /// Shaping of the current state (upstream's reward shaping); the previous step's value after a step.
   double shaping() const { return prev_shaping_.value_or(0.0); }
   /// Agent steps since the last reset.
   int64_t elapsed_steps() const { return elapsed_steps_; }

@@ -1,5 +1,5 @@
-// LunarLander-v3 world construction on Box2D 2.4.1 (spec lunar-lander-v3.md §2, §4, §7.3).
-// Ported from gymnasium/envs/box2d/lunar_lander.py v1.4.0; pybox2d 2.3 calls mapped per spec §11.
+// LunarLander-v3 world construction on Box2D 2.4.1. Ported from gymnasium/envs/box2d/lunar_lander.py
+// v1.4.0, each pybox2d 2.3 call mapped to its Box2D 2.4.1 equivalent.
 #include "envs/lunar_lander/lunar_world.h"
 
 namespace mdqn::envs::lunar {
@@ -93,7 +93,7 @@ LunarWorld::LunarWorld(double gravity, const Terrain& terrain, double fx, double
     rjd.localAnchorA = vec(0, 0);
     rjd.localAnchorB = vec(i * kLegAway / kScale, kLegDown / kScale);
     // pybox2d's joint-def constructor sets referenceAngle = angleB - angleA when given both
-    // bodies; upstream relies on that silently, so it must be explicit here (spec §2.4).
+    // bodies; upstream relies on that silently, so it must be explicit here.
     rjd.referenceAngle = leg->GetAngle() - hull_->GetAngle();
     rjd.enableMotor = true;
     rjd.enableLimit = true;

@@ -1,6 +1,6 @@
 #pragma once
 // The Box2D 2.4.1 world of one LunarLander-v3 episode: terrain, hull, two legs with their
-// joints, and the contact listener that sets the game flags. Spec: lunar-lander-v3.md §2, §7.3.
+// joints, and the contact listener that sets the game flags.
 #include <box2d/box2d.h>
 
 #include <array>
@@ -10,7 +10,7 @@
 
 namespace mdqn::envs::lunar {
 
-/// Terrain of one episode (spec §4 steps 3-6), in metres.
+/// Terrain of one episode, as upstream's reset builds it, in metres.
 struct Terrain {
   std::array<double, kChunks> chunk_x{};   ///< 0, 2, ..., 20
   std::array<double, kChunks> smooth_y{};  ///< 0.33 * (h[i-1] + h[i] + h[i+1]), h[-1] = h[11]
@@ -23,7 +23,7 @@ struct Terrain {
 /// arithmetic: heights 3..7 are overwritten with helipad_y, then smoothed with the factor 0.33.
 Terrain make_terrain(const std::array<double, kChunks + 1>& heights);
 
-/// One episode's physics. Created fresh on every reset (the v3 determinism fix, spec §12), and
+/// One episode's physics. Created fresh on every reset (LunarLander-v3's determinism fix), and
 /// never copied or moved: the b2World holds a pointer to this object as its contact listener.
 class LunarWorld : public b2ContactListener {
  public:

@@ -1,7 +1,7 @@
 #pragma once
 // A bit-exact re-implementation of numpy's `np.random.default_rng(seed)`: SeedSequence -> PCG64
 // (XSL-RR 128/64) -> Generator draws, for the draws our upstream envs use (numpy 1.17 .. 2.x).
-// Spec: shared/specs/highway-fast-v0.md appendix A; numpy/random/src/{pcg64,distributions}.
+// Follows numpy/random/src/{pcg64,distributions}.
 #include <array>
 #include <cstddef>
 #include <cstdint>

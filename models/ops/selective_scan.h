@@ -1,6 +1,6 @@
 #pragma once
 // The selective scan of Mamba-1 (mamba-ssm's selective_scan_fn), differentiable, CPU float32/float64.
-// Contract: shared/design/architecture.md §3.1; semantics: shared/specs/mamba-selective-scan.md §3.
+// On CUDA float32 too when built with the CUDA kernels; docs/models.md describes the kernels.
 #include <torch/torch.h>
 
 namespace mdqn::ops {

@@ -10,11 +10,11 @@ text format read by tests/envs/highway_parity_test.cpp:
     O <25 reset observation values>
     S <action> <reward> <terminated> <truncated> <ego x> <ego y> <ego heading> <ego speed> <25 obs>
 
-Policies: random (actions from one default_rng(--action-seed) stream across all episodes, as in
-shared/specs/highway-fast-v0.md §16.1), idle, slower, lane_right, faster, lane_left.
+Policies: random (actions from one default_rng(--action-seed) stream across all episodes), idle,
+slower, lane_right, faster, lane_left.
 
-Bit parity needs the oracle's numpy to use libm-equivalent math and a BLAS dot without FMA
-(spec Q18): this script sets NPY_DISABLE_CPU_FEATURES and OPENBLAS_CORETYPE before importing
+Bit parity needs the oracle's numpy to use libm-equivalent math and a BLAS dot without FMA:
+this script sets NPY_DISABLE_CPU_FEATURES and OPENBLAS_CORETYPE before importing
 numpy unless they are already set, then checks that the oracle really is libm-exact and says so
 in the file header.
 
@@ -131,7 +131,7 @@ def main(argv=None):
 
     exact = oracle_is_libm_exact()
     if not exact:
-        msg = "oracle numpy is not libm-exact on this host: expect ~1e-13 deviations (spec Q18)"
+        msg = "oracle numpy is not libm-exact on this host: expect ~1e-13 deviations"
         if args.require_exact:
             sys.exit("highway_traces: " + msg)
         print("highway_traces: warning: " + msg, file=sys.stderr)

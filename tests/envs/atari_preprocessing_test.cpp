@@ -1,5 +1,5 @@
 // FramePreprocessor: shapes, the raw pass-through, max-pooling and OpenCV's grayscale/INTER_AREA values
-// on Pong's palette (spec pong-and-dqn-conventions A.2: background (144,72,17) -> 87).
+// on Pong's palette (background (144,72,17) -> 87).
 #include <catch2/catch.hpp>
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// highway-fast-v0 contract, invariants and golden vectors of shared/specs/highway-fast-v0.md (§17, §18).
+// highway-fast-v0 contract, invariants and golden vectors recorded from highway-env 1.12.1.
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -1,5 +1,5 @@
-// LunarLander-v3: engine-dependent checks of spec lunar-lander-v3.md §15 (items 10, 11, 14, 15)
-// against the figures the spec measured on this same Debian Box2D 2.4.1 (§4, §14.3).
+// LunarLander-v3: engine-dependent checks against figures measured by an independent implementation
+// on this same Debian Box2D 2.4.1 ("the spec's" in the case names).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -39,7 +39,7 @@ TEST_CASE("LunarLander engine: reset observations over 10000 seeds stay inside t
 }
 
 TEST_CASE("LunarLander engine: heuristic returns of seeds 0..9 reproduce the spec's 2.4.1 list", "[envs][lunar]") {
-  // Spec §14.3, measured on Debian Box2D 2.4.1 by an independent implementation; seed 8 crashes.
+  // Measured on Debian Box2D 2.4.1 by an independent implementation; seed 8 crashes.
   const double expected[10] = {300.26, 262.52, 254.78, 242.55, 265.81, 277.94, 318.51, 248.59, -74.77, 308.75};
   LunarLander env;
   for (uint64_t seed = 0; seed < 10; ++seed) {

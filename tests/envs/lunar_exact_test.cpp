@@ -1,4 +1,4 @@
-// LunarLander-v3: the engine-independent exact checks of spec lunar-lander-v3.md §15 items 1-9.
+// LunarLander-v3: the checks that hold exactly on any Box2D version.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -148,7 +148,7 @@ TEST_CASE("LunarLander: reward equals the shaping difference minus fuel, termina
       ret += r.reward;
       if (r.terminated) {
         CHECK((r.reward == 100.0 || r.reward == -100.0));
-        // Spec §7.1 identity: return = shaping(T-1) - shaping(reset) - fuel(1..T-1) +- 100.
+        // Shaping identity: return = shaping(T-1) - shaping(reset) - fuel(1..T-1) +- 100.
         CHECK(ret == Approx(last_shaping - reset_shaping - fuel + r.reward).margin(1e-9));
         break;
       }

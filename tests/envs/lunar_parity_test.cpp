@@ -2,7 +2,7 @@
 // the heuristic, random and no-op policies over seeds 0..999, recorded by
 // scripts/parity/lunar_upstream.py into tests/envs/data/lunar_upstream_*.csv, and the reset
 // observations. Box2D 2.4.1 cannot replay 2.3 trajectories, so the episode checks are statistical
-// (spec lunar-lander-v3.md §0, §14.3); the same-engine figures of spec §14.2 are checked too.
+// (docs/envs.md); figures measured on this same engine (Box2D 2.4.1) are checked too.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -209,7 +209,7 @@ TEST_CASE("LunarLander parity: with wind, reset observations and the generator s
 // Tolerances: the two-sample KS test at alpha = 0.01 on the whole return distribution; medians
 // and outcome shares within three standard errors of their difference. Means are compared with
 // upstream only for the heuristic; for the poor policies they are held to the same-engine windows
-// of spec §14.2/§15, since Box2D 2.4.1 has a known heavier negative tail (spec §14.3).
+// measured on Box2D 2.4.1, since that engine has a known heavier negative tail (docs/envs.md).
 TEST_CASE("LunarLander parity: heuristic returns are distributed as upstream's", "[envs][lunar][parity]") {
   const Comparison c = compare("heuristic", LunarPolicy::kHeuristic);
   CHECK(c.ks < c.ks_crit);
@@ -218,7 +218,7 @@ TEST_CASE("LunarLander parity: heuristic returns are distributed as upstream's",
   CHECK(c.share_close("landed"));
   CHECK(c.share_close("crash"));
   CHECK(c.share_close("out"));
-  // Spec §15 item 11 on this engine.
+  // The heuristic's level on this engine.
   CHECK(c.cpp.mean >= 225.0);
   CHECK(c.cpp.mean <= 255.0);
   CHECK(c.cpp.at_least_200 >= 0.85);
@@ -232,7 +232,7 @@ TEST_CASE("LunarLander parity: random-policy returns are distributed as upstream
   CHECK(c.share_close("out"));
   CHECK(c.share_close("crash"));
   CHECK(std::abs(c.cpp.mean_length - c.up.mean_length) < 0.1 * c.up.mean_length);
-  // Spec §15 item 13 on this engine.
+  // The random policy's level on this engine.
   CHECK(c.cpp.mean >= -230.0);
   CHECK(c.cpp.mean <= -160.0);
   CHECK(c.cpp.mean_length >= 85.0);
@@ -245,7 +245,7 @@ TEST_CASE("LunarLander parity: no-op returns are distributed as upstream's", "[e
   CHECK(c.ks < c.ks_crit);
   CHECK(std::abs(c.cpp.median - c.up.median) < c.median_tol());
   CHECK(std::abs(c.cpp.mean_length - c.up.mean_length) < 0.1 * c.up.mean_length);
-  // Spec §15 item 12 on this engine: (almost) always a crash, after 48-234 steps.
+  // No-op on this engine: (almost) always a crash, after 48-234 steps.
   CHECK(share(c.cpp, "crash") >= 0.999);
   CHECK(c.cpp.min_length >= 48);
   CHECK(c.cpp.max_length <= 234);

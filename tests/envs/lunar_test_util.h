@@ -12,7 +12,7 @@
 
 namespace mdqn::testing {
 
-/// Spec §7.1 shaping, recomputed independently of the env.
+/// Upstream's reward shaping, recomputed independently of the env.
 inline double lunar_shaping(const std::array<double, 8>& s) {
   return -100 * std::sqrt(s[0] * s[0] + s[1] * s[1]) - 100 * std::sqrt(s[2] * s[2] + s[3] * s[3]) -
          100 * std::abs(s[4]) + 10 * s[6] + 10 * s[7];

@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Writes <sweep>/runs/<name>/summary.json in the trainer's format (architecture.md §3.4).
+// Writes <sweep>/runs/<name>/summary.json in the trainer's format (core/run_files.h).
 void write_summary(const fs::path& sweep, const std::string& model, double clip, int seed, double score,
                    const std::string& variant = "full", const std::string& env = "highway-fast-v0") {
   std::ostringstream name;

@@ -27,7 +27,7 @@ TEST_CASE("MambaBlock: output has the input's shape and the documented parameter
   CHECK(block->dt_rank() == 4);
   int64_t count = 0;
   for (const auto& p : block->parameters()) count += p.numel();
-  CHECK(count == 32640);  // spec §1.7, d_model 64, N 16
+  CHECK(count == 32640);  // mamba-ssm's Mamba at d_model 64, N 16
 }
 
 TEST_CASE("MambaBlock: changing step t+1 never changes outputs at steps <= t", "[models][mamba_block]") {

@@ -86,7 +86,7 @@ inline bool have_cuda() {
   return false;
 }
 
-// CUDA float32 vs CPU float64 with mamba-ssm's float32 tolerances (spec §7.2); `scale` widens all.
+// CUDA float32 vs CPU float64 with mamba-ssm's float32 tolerances; `scale` widens all.
 inline void check_against_cpu(const Shape& s, uint64_t seed, double scale = 1.0,
                        const std::vector<torch::Tensor>* given = nullptr) {
   INFO(describe(s) << " seed=" << seed);

@@ -1,5 +1,5 @@
 // [cuda] tests of ops::selective_scan on a GPU: the float32 CUDA kernels against the CPU op run in
-// float64 on the same (float32-rounded) inputs, forward and every gradient, over the spec §7 grid,
+// float64 on the same (float32-rounded) inputs, forward and every gradient, over mamba-ssm's test grid,
 // the official chunk-boundary lengths, every state-size mapping, grouped B/C, RL shapes, strided
 // inputs and edge values; bit-identical repeated backward; CPU/CUDA mixes rejected by name. The
 // long-sequence forwards, one by one: selective_scan_cuda_long_test.cpp.
@@ -59,7 +59,7 @@ TEST_CASE("selective_scan cuda: RL shapes and wide grouped channels match the CP
   if (!have_cuda()) return;
   const Shape shapes[] = {
       {64, 256, 8, 32, 1},   // the RL shape of issue 8
-      {64, 128, 10, 16, 1},  // spec §6.3
+      {64, 128, 10, 16, 1},  // a second RL shape (L = 10, N = 16)
       {4, 300, 33, 16, 3},   // channels not a multiple of a block's rows, three groups
       {3, 1000, 70, 8, 4},   // many blocks per group: the dB/dC reduction over blocks
       {2, 96, 600, 64, 2},   // two states per lane, long enough for many checkpoints

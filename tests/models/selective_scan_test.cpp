@@ -1,5 +1,5 @@
 // Tests of ops::selective_scan: forward and every gradient against the composed-op reference over
-// the spec §7 grid, a float64 finite-difference check, edge cases, determinism and bad inputs.
+// mamba-ssm's test grid, a float64 finite-difference check, edge cases, determinism and bad inputs.
 #include "tests/support/catch_torch.h"
 
 #include <string>
@@ -21,7 +21,7 @@ torch::Tensor run_ref(const Inputs& in, bool softplus) {
   return mdqn::ops::selective_scan_ref(in.u, in.delta, in.A, in.B, in.C, opt(in.D), opt(in.z), opt(in.bias), softplus);
 }
 
-// Fused float32 against the reference in float64, with mamba-ssm's float32 tolerances (spec §7.2).
+// Fused float32 against the reference in float64, with mamba-ssm's float32 tolerances.
 void check_against_reference(const Case& c) {
   INFO(describe(c));
   const Inputs base = make_inputs(c, torch::kFloat32);
@@ -190,7 +190,7 @@ TEST_CASE("selective_scan: softplus identity branch, vanishing and underflowing 
   const auto gf = grads(fused), gr = grads(ref);
   for (size_t i = 0; i < gf.size(); ++i) {
     INFO("gradient " << i);
-    // Relative tolerance scaled as for dA in spec §7.2: gradients here reach O(100).
+    // Relative tolerance scaled as mamba-ssm's tests scale it for dA: gradients here reach O(100).
     CHECK(mismatch(gf[i], gr[i], 1e-3, 1e-2) == "");
   }
 }

@@ -1,5 +1,5 @@
 // ops::selective_scan: input validation, params filling, the device dispatch point and the
-// autograd Function around the fused kernels (anchors §3.7).
+// autograd Function around the fused kernels.
 #include "models/ops/selective_scan.h"
 
 #include <torch/csrc/autograd/functions/utils.h>

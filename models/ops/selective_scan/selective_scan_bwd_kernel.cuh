@@ -1,5 +1,5 @@
 #pragma once
-// Selective-scan backward kernels, float32 (spec §4.1 formulas, §4.4 chunked recompute). A
+// Selective-scan backward kernels, float32 (the adjoint recurrence, states recomputed per chunk). A
 // checkpoint pass (scan_fwd_kernel<..., true>) has stored the state entering every KT-step chunk;
 // the gradient pass walks chunks last to first, rebuilds the chunk's states in registers from its
 // checkpoint and runs the adjoint recurrence lambda_t = dy_t C_t + a_{t+1} lambda_{t+1} backwards.

@@ -26,7 +26,7 @@ struct Partials {
 };
 
 // One reverse step over the N lanes: lam = a[t+1] lam + dy C (anext null at t = L-1), then the
-// per-lane terms of du, ddt, dA, dB, dC (spec §4.1). Returns sum lam B via s1 and sum lam A a h[t-1].
+// per-lane terms of du, ddt, dA, dB, dC. Returns sum lam B via s1 and sum lam A a h[t-1].
 template <typename T>
 inline void reverse_lanes(const T* __restrict anext, const T* __restrict Ad, const T* __restrict Bn,
                           const T* __restrict Cn, const T* __restrict at, const T* __restrict ht,

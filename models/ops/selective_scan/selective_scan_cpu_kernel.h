@@ -1,4 +1,4 @@
-// Body of the fused CPU selective scan (spec §3.2, §4.1, §4.3), compiled once per instruction set:
+// Body of the fused CPU selective scan, compiled once per instruction set:
 // each selective_scan_cpu_<isa>.cpp defines MDQN_CPU_ISA_NS and includes this file (ATen's
 // CPU_CAPABILITY scheme). Legend: u, delta, z, out (Bsz, D, L); A (D, N); B, C (Bsz, G, N, L).
 // The per-(batch, group) tasks are selective_scan_cpu_fwd_task.h and selective_scan_cpu_bwd_task.h;

@@ -1,5 +1,5 @@
 #pragma once
-// Selective-scan CUDA kernels, float32 (spec §5.9: no time-parallel block scan). A (batch, channel)
+// Selective-scan CUDA kernels, float32 (no time-parallel block scan at these lengths). A (batch, channel)
 // row is `W` lanes of one warp, each lane owning S of the N states; time runs sequentially through
 // register tiles of KT steps, so a long sequence is a chain of KT-step chunks with the state carried
 // in registers. y sums over N with warp shuffles.

@@ -1,6 +1,6 @@
 #pragma once
 // POD description of one selective-scan call: sizes, element strides, raw pointers and flags.
-// It includes no ATen or CUDA header, so the CPU kernel and a future CUDA kernel share it (anchors §3.7).
+// It includes no ATen or CUDA header, so the CPU and the CUDA kernels share it.
 #include <cstdint>
 
 namespace mdqn::ops {

@@ -1,4 +1,4 @@
-// Composed-op reference of the selective scan (spec §4.5). Shape legend: u, delta, z (b, d, l);
+// Composed-op reference of the selective scan (mamba-ssm's selective_scan_ref). Shape legend: u, delta, z (b, d, l);
 // A (d, n); B, C (b, n, l) or (b, g, n, l); D, delta_bias (d).
 #include "models/ops/selective_scan/selective_scan_ref.h"
 
