@@ -8,6 +8,7 @@ add_library(mdqn_core
   config_reader.cpp
   config_text.cpp
   yaml_document.cpp
+  config_fields.cpp
   config_yaml_models.cpp
   config_yaml_replay.cpp
   experiment_config.cpp

@@ -12,6 +12,7 @@ add_library(mdqn_experiments
   rollout/rollout.cpp
   cli/cmd_version.cpp
   cli/cmd_config.cpp
+  cli/cmd_config_lists.cpp
   cli/cmd_train.cpp
   cli/cmd_sweep.cpp
   sweep/sweep_spec.cpp

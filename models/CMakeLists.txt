@@ -3,25 +3,27 @@ add_library(mdqn_models
   build_info.cpp
   embedding.cpp
   encoder.cpp
+  model_config.cpp
   export/policy_export.cpp
   export/torchscript_source.cpp
   lstm.cpp
   mamba_block.cpp
-  mamba_encoder.cpp
   q_head.cpp
   population_layers.cpp
   q_network.cpp
-  transformer_encoder.cpp
   ops/causal_conv1d/causal_conv1d.cpp
   ops/selective_scan/selective_scan.cpp
   ops/selective_scan/selective_scan_cpu.cpp
   ops/selective_scan/selective_scan_cpu_default.cpp
   ops/selective_scan/selective_scan_ref.cpp
 )
+# Each encoder kind is one file in encoders/ (registered in encoders/kinds.def): adding one edits no list here.
+file(GLOB mdqn_encoder_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/encoders/*.cpp)
+target_sources(mdqn_models PRIVATE ${mdqn_encoder_sources})
 add_library(mdqn::models ALIAS mdqn_models)
 target_include_directories(mdqn_models PUBLIC ${PROJECT_SOURCE_DIR})
 # torch is PUBLIC: model headers expose torch::nn modules and tensors.
-target_link_libraries(mdqn_models PUBLIC ${TORCH_LIBRARIES})
+target_link_libraries(mdqn_models PUBLIC mdqn::fields ${TORCH_LIBRARIES})
 if(MDQN_HAS_CUDA_OPS)
   target_compile_definitions(mdqn_models PRIVATE MDQN_HAS_CUDA_OPS)
   target_sources(mdqn_models PRIVATE

@@ -1,11 +1,11 @@
-// Encoder base (embedding + last-step output), the DQN and LSTM encoders, and the kind factory.
+// Encoder base (embedding + last-step output) and the factory over the registered kinds.
 #include "models/encoder.h"
 
 #include <stdexcept>
 #include <string>
 
-#include "models/mamba_encoder.h"
-#include "models/transformer_encoder.h"
+#include "fields/field_check.h"
+#include "models/encoders/encoder_kind.h"
 
 namespace mdqn::models {
 
@@ -27,36 +27,11 @@ torch::Tensor EncoderImpl::forward(const torch::Tensor& obs_seq) {
   return encode(embedding_->forward(uses_history() ? obs_seq : obs_seq.narrow(2, T - 1, 1)));
 }
 
-DqnEncoderImpl::DqnEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length,
-                               int64_t members)
-    : EncoderImpl(cfg, std::move(obs_shape), sequence_length, members) {}
-
-torch::Tensor DqnEncoderImpl::encode(const torch::Tensor& emb) { return emb.select(2, emb.size(2) - 1); }
-
-LstmEncoderImpl::LstmEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length,
-                                 int64_t members)
-    : EncoderImpl(cfg, std::move(obs_shape), sequence_length, members) {
-  const int64_t hidden = cfg.lstm.hidden > 0 ? cfg.lstm.hidden : cfg.d_model;
-  if (cfg.lstm.num_layers < 1)
-    throw std::invalid_argument("LstmEncoder: lstm.num_layers must be >= 1, got " + std::to_string(cfg.lstm.num_layers));
-  lstm_ = register_module("lstm", PopLstm(members, cfg.d_model, hidden, cfg.lstm.num_layers));
-  if (hidden != cfg.d_model) proj_ = register_module("proj", PopLinear(members, hidden, cfg.d_model));
-}
-
-torch::Tensor LstmEncoderImpl::encode(const torch::Tensor& emb) {
-  const torch::Tensor last = lstm_->forward_last(emb);  // (P, B, hidden), zero initial state
-  return proj_ ? proj_->forward(last) : last;
-}
-
 std::shared_ptr<EncoderImpl> make_encoder(const QNetworkConfig& cfg, const std::vector<int64_t>& obs_shape,
                                           int64_t sequence_length, int64_t members) {
-  if (cfg.d_model < 1) throw std::invalid_argument("model.d_model must be >= 1, got " + std::to_string(cfg.d_model));
-  if (cfg.encoder == "dqn") return std::make_shared<DqnEncoderImpl>(cfg, obs_shape, sequence_length, members);
-  if (cfg.encoder == "lstm") return std::make_shared<LstmEncoderImpl>(cfg, obs_shape, sequence_length, members);
-  if (cfg.encoder == "transformer")
-    return std::make_shared<TransformerEncoderImpl>(cfg, obs_shape, sequence_length, members);
-  if (cfg.encoder == "mamba") return std::make_shared<MambaEncoderImpl>(cfg, obs_shape, sequence_length, members);
-  throw std::invalid_argument("model.encoder must be one of dqn, lstm, transformer, mamba; got '" + cfg.encoder + "'");
+  // The same field list and ranges the YAML decoder applies (model_config.cpp), for hand-made configs.
+  fields::check_fields(cfg, "model");
+  return encoder_kind(cfg.encoder).make(cfg, obs_shape, sequence_length, members);
 }
 
 }  // namespace mdqn::models

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "models/embedding.h"
-#include "models/lstm.h"
 #include "models/model_config.h"
 #include "models/population_layers.h"
 
@@ -40,32 +39,8 @@ class EncoderImpl : public torch::nn::Module {
   int64_t members_;
 };
 
-/// Plain DQN: the embedding of the last observation, no temporal model.
-class DqnEncoderImpl : public EncoderImpl {
- public:
-  DqnEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length, int64_t members);
-
- protected:
-  torch::Tensor encode(const torch::Tensor& emb) override;
-  bool uses_history() const override { return false; }
-};
-
-/// DRQN-style LSTM (zero initial state per sequence, output of the last step); a Linear maps
-/// lstm.hidden to d_model when they differ.
-class LstmEncoderImpl : public EncoderImpl {
- public:
-  LstmEncoderImpl(const QNetworkConfig& cfg, std::vector<int64_t> obs_shape, int64_t sequence_length, int64_t members);
-
- protected:
-  torch::Tensor encode(const torch::Tensor& emb) override;
-
- private:
-  PopLstm lstm_{nullptr};
-  PopLinear proj_{nullptr};
-};
-
-/// Builds the encoder named by cfg.encoder ("dqn", "lstm", "transformer", "mamba") with `members`
-/// stacked members; throws std::invalid_argument for an unknown kind or invalid sizes.
+/// Builds the encoder of the kind registered as cfg.encoder (models/encoders/kinds.def) with
+/// `members` stacked members; throws std::invalid_argument for an unknown kind or invalid sizes.
 std::shared_ptr<EncoderImpl> make_encoder(const QNetworkConfig& cfg, const std::vector<int64_t>& obs_shape,
                                           int64_t sequence_length, int64_t members = 1);
 

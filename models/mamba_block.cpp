@@ -1,6 +1,8 @@
 // Mamba-1 block forward (full sequence and single step) and mamba-ssm's initialisation, for P members.
 #include "models/mamba_block.h"
 
+#include "fields/field_check.h"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -31,17 +33,25 @@ torch::Tensor CausalConv1dImpl::forward(const torch::Tensor& x) {
   return ops::causal_conv1d(x, weight, bias.defined() ? c10::optional<torch::Tensor>(bias) : c10::nullopt);
 }
 
+void MambaConfig::visit(fields::FieldVisitor& v) {
+  v.field("d_state", d_state, fields::int_range(1, 256), "N, state size per channel (paper: 32 highway, 64 LunarLander)");
+  v.field("d_conv", d_conv, fields::int_range(1, 64), "depthwise causal conv width");
+  v.field("expand", expand, fields::int_range(1, 64), "d_inner = expand * d_model");
+  v.field("dt_rank", dt_rank, fields::int_range(0, 65536), "rank of the dt projection (0 = ceil(d_model / 16))");
+  v.field("dt_min", dt_min, fields::positive(), "dt init range lower bound");
+  v.field("dt_max", dt_max, fields::positive(), "dt init range upper bound");
+  v.field("dt_init_floor", dt_init_floor, fields::positive(), "floor of the initial dt");
+  v.field("conv_bias", conv_bias, "bias of the causal conv");
+  v.field("bias", bias, "bias of in_proj and out_proj");
+  v.field("n_layers", n_layers, fields::int_range(1, 128), "Mamba blocks; > 1 adds pre-norm RMSNorm residuals");
+  v.rule("dt_max", dt_max < dt_min ? "expected dt_max >= dt_min (" + std::to_string(dt_min) + "), got " + std::to_string(dt_max) : "");
+}
+
 MambaBlockImpl::MambaBlockImpl(int64_t d_model, const MambaConfig& cfg, int64_t members)
     : d_model_(d_model), d_inner_(cfg.expand * d_model), d_state_(cfg.d_state), d_conv_(cfg.d_conv), members_(members) {
   require(members >= 1, "members must be >= 1", members);
   require(d_model >= 1, "d_model must be >= 1", d_model);
-  require(cfg.expand >= 1, "mamba.expand must be >= 1", cfg.expand);
-  require(cfg.d_state >= 1 && cfg.d_state <= 256, "mamba.d_state must be in 1..256", cfg.d_state);
-  require(cfg.d_conv >= 1, "mamba.d_conv must be >= 1", cfg.d_conv);
-  require(cfg.dt_rank >= 0, "mamba.dt_rank must be >= 0 (0 = ceil(d_model / 16))", cfg.dt_rank);
-  if (!(cfg.dt_min > 0 && cfg.dt_max >= cfg.dt_min))
-    throw std::invalid_argument("MambaBlock: expected 0 < mamba.dt_min <= mamba.dt_max, got dt_min " +
-                                std::to_string(cfg.dt_min) + ", dt_max " + std::to_string(cfg.dt_max));
+  fields::check_fields(cfg, "model.mamba");
   dt_rank_ = cfg.dt_rank > 0 ? cfg.dt_rank : (d_model + 15) / 16;
   const int64_t P = members;
   in_proj = register_module("in_proj", PopLinear(P, d_model, 2 * d_inner_, cfg.bias));

@@ -6,10 +6,29 @@
 #include <cstdint>
 #include <vector>
 
-#include "models/model_config.h"
+#include "fields/field_visitor.h"
 #include "models/population_layers.h"
 
 namespace mdqn::models {
+
+struct QNetworkConfig;
+
+/// Mamba-1 mixer options, the `model.mamba` section (mamba-ssm defaults unless noted).
+struct MambaConfig {
+  static constexpr const char* kKind = "mamba";
+  int64_t d_state = 32;     ///< N, state size per channel (paper: 32 highway, 64 LunarLander)
+  int64_t d_conv = 4;       ///< depthwise causal conv width
+  int64_t expand = 2;       ///< d_inner = expand * d_model
+  int64_t dt_rank = 0;      ///< 0 = ceil(d_model / 16)
+  double dt_min = 0.001;    ///< dt init range lower bound
+  double dt_max = 0.1;      ///< dt init range upper bound, >= dt_min
+  double dt_init_floor = 1e-4;
+  bool conv_bias = true;
+  bool bias = false;        ///< bias of in_proj / out_proj
+  int64_t n_layers = 1;     ///< > 1 wraps each block in pre-norm RMSNorm residual (docs/models.md)
+  void visit(fields::FieldVisitor& v);
+  void visit(fields::FieldVisitor& v, const QNetworkConfig&) { visit(v); }
+};
 
 /// The block's depthwise causal conv1d of P members: weight (P, channels, K), bias (P, channels).
 /// Initialised like torch::nn::Conv1d(C, C, K, groups = C): U(+-1/sqrt(K)) for both.

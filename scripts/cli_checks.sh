@@ -41,13 +41,23 @@ agent:
   lr: -0.1
   batch_sise: 64
 model:
-  encoder: gru
+  encoder: s4
 YAML
+# The registered encoder kinds, in the registry's order (models/encoders/kinds.def).
+kinds="$("$mdqn" config encoders | awk '{print $1}' | paste -sd, -)"
 check "three mistakes exit 2" 2 "$mdqn" config check "$tmp/three.yaml"
 contains "mistake 1 with file:line" "three.yaml:2: agent.lr: expected"
 contains "mistake 2 with file:line" "three.yaml:3: agent.batch_sise: unknown key"
-contains "mistake 3 with file:line" "three.yaml:5: model.encoder: expected one of {dqn, lstm, transformer, mamba}, got 'gru'"
+contains "mistake 3 with file:line" "three.yaml:5: model.encoder: expected one of {${kinds//,/, }}, got 's4'"
 contains "count of problems" "3 problems found"
+check "config encoders" 0 "$mdqn" config encoders --json
+contains "encoders JSON is scripts/encoder_kinds.json" "$(cat "$root/scripts/encoder_kinds.json")"
+check "config fields" 0 "$mdqn" config fields
+contains "fields table has the Mamba state size" "| \`model.mamba.d_state\` | int | \`32\` | 1..256 |"
+# docs/configuration.md's model table is this output, between its two markers.
+if diff <(sed -n '/<!-- begin: mdqn config fields -->/,/<!-- end: mdqn config fields -->/p' "$root/docs/configuration.md" | sed '1d;$d') \
+        "$tmp/out" >/dev/null; then passed=$((passed + 1)); else
+  failed=$((failed + 1)); echo "FAILED: docs/configuration.md's model table differs from 'mdqn config fields'"; fi
 check "bad --set" 2 "$mdqn" config check "$root/experiments/configs/highway.yaml" --set agent.gamma=2
 contains "bad --set named" "--set agent.gamma=2: agent.gamma: expected a number in [0, 1], got '2'"
 check "missing file" 2 "$mdqn" config check "$tmp/nope.yaml"
@@ -61,8 +71,8 @@ contains "bad --option named" "--option: expected KEY=VALUE, got 'lanes_count'"
 check "rollout: unknown env option" 2 "$mdqn" rollout --env highway-fast-v0 --policy random --episodes 1 --option lanes_cont=3
 contains "unknown option named" "lanes_cont"
 
-check "bench: unknown --model" 2 "$mdqn" bench train --model gru --quick
-contains "bad --model named" "--model: gru not in {dqn,lstm,transformer,mamba}"
+check "bench: unknown --model" 2 "$mdqn" bench train --model s4 --quick
+contains "bad --model named" "--model: s4 not in {$kinds}"
 # Reported before the GPU check, so a machine without one sees it too.
 check "bench train-cuda: unknown --env" 2 "$mdqn" bench train-cuda --env nope --quick
 contains "bad --env named" "unknown env id 'nope'"

@@ -26,16 +26,11 @@ import os
 import sys
 
 from scipy import stats
+from report_names import MODEL_NAMES, MODEL_ORDER, VARIANT_NAMES, VARIANT_ORDER
 
 METRICS = [("mean_smoothed_return", "(a) window mean"),
            ("late_smoothed_return", "(b) last 30%"),
            ("final_smoothed_return", "(c) final")]
-MODEL_NAMES = {"mamba": "Mamba-DQN", "lstm": "LSTM-DQN", "transformer": "Transformer-DQN", "dqn": "DQN",
-               "random": "Random policy"}
-VARIANT_NAMES = {"full": "Full Model", "no_per": "No PER", "no_encoder": "Encoder Removed",
-                 "last_state": "Last-State Buffer"}
-MODEL_ORDER = ["mamba", "lstm", "transformer", "dqn"]
-VARIANT_ORDER = ["full", "no_per", "last_state", "no_encoder"]
 PAPER_CSV = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "results", "paper_tables.csv")
 
 

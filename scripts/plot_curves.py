@@ -42,17 +42,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only; no display on servers
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from report_names import MODEL_COLORS, MODEL_NAMES, MODEL_ORDER, VARIANT_NAMES, VARIANT_ORDER  # noqa: E402
 
-MODEL_ORDER = ["mamba", "lstm", "transformer", "dqn"]
-MODEL_NAMES = {"mamba": "Mamba-DQN", "lstm": "LSTM-DQN", "transformer": "Transformer-DQN", "dqn": "DQN",
-               "random": "Random policy"}
-VARIANT_NAMES = {"full": "Full Model", "no_per": "No PER", "no_encoder": "Encoder Removed",
-                 "last_state": "Last-State Buffer"}
-# One fixed colour per model across every figure of a sweep.
-MODEL_COLORS = {"mamba": "tab:red", "lstm": "tab:blue", "transformer": "tab:green", "dqn": "tab:orange",
-                "random": "tab:gray"}
-# Same order as the tables (experiments/tables/result_table.cpp).
-VARIANT_ORDER = ["full", "no_per", "last_state", "no_encoder"]
 REQUIRED_COLUMNS = ["step", "episode_return", "smoothed_return", "td_loss", "smoothed_td_loss"]
 DEFAULT_SMOOTHING_WEIGHT = 0.9  # run.smoothing's default (docs/configuration.md)
 SMOOTHING_NAMES = {"ema": "EMA", "tensorboard": "TensorBoard smoothing"}

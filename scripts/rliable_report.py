@@ -52,6 +52,7 @@ import matplotlib
 matplotlib.use("Agg")  # files only; no display on servers
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from report_names import MODEL_COLORS, MODEL_NAMES, MODEL_ORDER, VARIANT_NAMES, VARIANT_ORDER  # noqa: E402
 
 try:
     from rliable import library as rly  # noqa: E402
@@ -62,13 +63,6 @@ except ImportError as e:  # pragma: no cover - depends on the venv
           file=sys.stderr)
     sys.exit(2)
 
-MODEL_ORDER = ["mamba", "lstm", "transformer", "dqn"]
-MODEL_NAMES = {"mamba": "Mamba-DQN", "lstm": "LSTM-DQN", "transformer": "Transformer-DQN", "dqn": "DQN",
-               "random": "Random policy"}
-VARIANT_NAMES = {"full": "Full Model", "no_per": "No PER", "no_encoder": "Encoder Removed",
-                 "last_state": "Last-State Buffer"}
-VARIANT_ORDER = ["full", "no_per", "last_state", "no_encoder"]
-MODEL_COLORS = {"mamba": "tab:red", "lstm": "tab:blue", "transformer": "tab:green", "dqn": "tab:orange"}
 # highway-env's DiscreteMetaAction indices, for readable baseline rows.
 ACTION_NAMES = {"highway-fast-v0": ["LANE_LEFT", "IDLE", "LANE_RIGHT", "FASTER", "SLOWER"]}
 LINESTYLES = ["solid", "dashed", "dotted", "dashdot"]

@@ -6,7 +6,7 @@
 
 #include "experiments/bench/benchmarks.h"
 #include "experiments/cli/commands.h"
-#include "models/model_config.h"
+#include "models/encoders/encoder_kind.h"
 
 namespace mdqn::experiments {
 
@@ -24,8 +24,8 @@ void add_bench_command(CLI::App& app, int& exit_code) {
         ->check(CLI::Range(1, 100000));
     c->add_flag("--quick", options.quick, "smaller and fewer repeats (smoke test)");
     c->add_option("--env", options.env, "env id for env/train benchmarks (default: each benchmark's set)");
-    c->add_option("--model", options.model, "encoder kind for the train and train-cuda benchmarks: dqn, lstm, transformer, mamba")
-        ->check(CLI::IsMember(models::kEncoderKinds));
+    c->add_option("--model", options.model, "encoder kind for the train and train-cuda benchmarks (`mdqn config encoders`)")
+        ->check(CLI::IsMember(models::encoder_names()));
     c->add_flag("--vs-python", options.vs_python, "also run the Python reference in this invocation and print ratios");
     c->add_option("--device", options.device, "device for the scan and population benchmarks")
         ->check(CLI::IsMember({"cpu", "cuda"}));

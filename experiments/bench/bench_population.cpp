@@ -21,6 +21,7 @@
 #include "core/logging.h"
 #include "core/trainer.h"
 #include "experiments/bench/benchmarks.h"
+#include "models/encoders/encoder_kind.h"
 
 extern char** environ;
 
@@ -193,7 +194,7 @@ std::vector<BenchReport> bench_population(const BenchOptions& options) {
     r.notes.push_back("no CUDA device: nothing measured");
     return {r};
   }
-  std::vector<std::string> kinds = models::kEncoderKinds;
+  std::vector<std::string> kinds = models::encoder_names();
   if (!o.model.empty()) kinds = {o.model};
   std::vector<int64_t> sizes = o.members;
   if (sizes.empty())

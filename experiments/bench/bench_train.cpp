@@ -22,9 +22,10 @@
 #include "core/tensorboard_log.h"
 #include "core/trainer.h"
 #include "envs/registry.h"
-#include "replay/population_batch.h"
 #include "experiments/bench/benchmarks.h"
 #include "experiments/bench/python_reference.h"
+#include "models/encoders/encoder_kind.h"
+#include "replay/population_batch.h"
 
 namespace mdqn::experiments {
 
@@ -221,7 +222,7 @@ void tensorboard_rows(const BenchOptions& o, const std::string& env_id, BenchRep
 
 std::vector<BenchReport> bench_train(const BenchOptions& o) {
   const std::string env_id = o.env.empty() ? "highway-fast-v0" : o.env;
-  std::vector<std::string> kinds = models::kEncoderKinds;
+  std::vector<std::string> kinds = models::encoder_names();
   if (!o.model.empty()) kinds = {o.model};
   BenchReport r;
   r.title = "DQN training throughput on " + env_id + " (batch 64, T 8, highway preset network, 1 thread)";

@@ -12,6 +12,7 @@
 #include "core/learner.h"
 #include "envs/registry.h"
 #include "experiments/bench/benchmarks.h"
+#include "models/encoders/encoder_kind.h"
 
 namespace mdqn::experiments {
 
@@ -41,7 +42,7 @@ std::vector<BenchReport> bench_train_cuda(const BenchOptions& o) {
   r.notes.push_back(
       "update = online fwd on s_t + target fwd on s_t+1 (FSSR) + Huber*IS + backward + clip + AdamW, "
       "then one host copy of the checks, loss and |td|; random batch of the env's observation shape");
-  std::vector<std::string> kinds = models::kEncoderKinds;
+  std::vector<std::string> kinds = models::encoder_names();
   if (!o.model.empty()) kinds = {o.model};
   const int rounds = o.quick ? 3 : std::max(3, repeats_or(o, 20) / 2);
   const int64_t n = o.quick ? 10 : 50;

@@ -33,6 +33,7 @@ void add_config_command(CLI::App& app, int& exit_code) {
     else std::cout << file << ": ok (" << c.env.id << ", model " << c.model.encoder << ", " << c.run.total_steps << " steps)\n";
     exit_code = kExitOk;
   });
+  add_config_list_commands(*cfg, exit_code);
 }
 
 }  // namespace mdqn::experiments

@@ -16,6 +16,12 @@ inline constexpr int kExitBadInput = 2;
 
 void add_version_command(CLI::App& app, int& exit_code);
 void add_config_command(CLI::App& app, int& exit_code);
+/// `config fields` and `config encoders` (cmd_config_lists.cpp), under `mdqn config`.
+void add_config_list_commands(CLI::App& config, int& exit_code);
+/// The registered encoder kinds as JSON (`mdqn config encoders --json`, scripts/encoder_kinds.json).
+std::string encoder_kinds_json();
+/// The `model` section's field table in Markdown (`mdqn config fields`).
+std::string model_fields_markdown();
 void add_rollout_command(CLI::App& app, int& exit_code);
 void add_train_command(CLI::App& app, int& exit_code);
 void add_sweep_command(CLI::App& app, int& exit_code);

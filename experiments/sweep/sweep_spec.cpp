@@ -1,5 +1,6 @@
 #include "experiments/sweep/sweep_spec.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include "core/config_reader.h"
 #include "core/experiment_config.h"
 #include "envs/registry.h"
+#include "models/encoders/encoder_kind.h"
 
 namespace mdqn::experiments {
 
@@ -64,9 +66,12 @@ SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& ex
     ref.read_choice("variant", s.reference_variant, {"full", "no_per", "no_encoder", "last_state"});
     ref.finish();
   }
+  const std::vector<std::string> kinds = models::encoder_names();
+  std::string kind_list;
+  for (const auto& k : kinds) kind_list += (kind_list.empty() ? "" : ", ") + k;
   for (const auto& m : s.models)
-    if (m != "dqn" && m != "lstm" && m != "transformer" && m != "mamba")
-      r.add_issue("models", "expected models from {dqn, lstm, transformer, mamba}, got '" + m + "'");
+    if (std::find(kinds.begin(), kinds.end(), m) == kinds.end())
+      r.add_issue("models", "expected models from the registered encoders {" + kind_list + "}, got '" + m + "'");
   for (const auto& v : s.variants)
     if (v != "full" && v != "no_per" && v != "no_encoder" && v != "last_state")
       r.add_issue("variants", "expected variants from {full, no_per, no_encoder, last_state}, got '" + v + "'");

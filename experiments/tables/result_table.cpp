@@ -6,15 +6,18 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "models/encoders/encoder_kind.h"
+
 namespace mdqn::experiments {
 
 bool is_baseline(const std::string& model) { return model == "random" || model.rfind("constant:", 0) == 0; }
 
 namespace {
 
-// The order of the paper's tables; names not listed sort after these, alphabetically.
+// The registry's order (the paper's, new kinds where kinds.def puts them); unknown names sort after
+// these, alphabetically.
 int model_rank(const std::string& m) {
-  static const std::vector<std::string> order = {"mamba", "lstm", "transformer", "dqn"};
+  static const std::vector<std::string> order = models::encoder_names();
   const auto it = std::find(order.begin(), order.end(), m);
   return it == order.end() ? static_cast<int>(order.size()) : static_cast<int>(it - order.begin());
 }
@@ -61,10 +64,8 @@ void finish_row(TableRow& row, const TableOptions& options) {
 }  // namespace
 
 std::string display_model(const std::string& model) {
-  if (model == "mamba") return "Mamba-DQN";
-  if (model == "lstm") return "LSTM-DQN";
-  if (model == "transformer") return "Transformer-DQN";
-  if (model == "dqn") return "DQN";
+  for (const auto& kind : models::encoder_kinds())
+    if (kind.name == model) return kind.display_name;
   if (model == "random") return "Random policy";
   if (model.rfind("constant:", 0) == 0) return "Constant action " + model.substr(9);
   return model;

@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "models/encoders/encoder_kind.h"
 #include "tests/support/temp_dir.h"
 
 using mdqn::core::ConfigError;
@@ -30,9 +31,11 @@ TEST_CASE("Experiment config: an empty mapping gives the documented defaults", "
 
 TEST_CASE("Experiment config: three mistakes are all reported with file:line", "[core][config]") {
   mdqn::testing::TempDir dir;
-  const auto f = dir.write("three.yaml", "agent:\n  lr: -0.1\n  batch_sise: 64\nmodel:\n  encoder: gru\n");
+  const auto f = dir.write("three.yaml", "agent:\n  lr: -0.1\n  batch_sise: 64\nmodel:\n  encoder: s4\n");
+  std::string kinds;  // the registered encoder kinds, in the registry's order
+  for (const auto& k : mdqn::models::encoder_names()) kinds += (kinds.empty() ? "" : ", ") + k;
   CHECK(error_of(f) ==
-        f + ":5: model.encoder: expected one of {dqn, lstm, transformer, mamba}, got 'gru'\n" +
+        f + ":5: model.encoder: expected one of {" + kinds + "}, got 's4'\n" +
         f + ":2: agent.lr: expected a number in (0, 10), got '-0.1'\n" +
         f + ":3: agent.batch_sise: unknown key (known keys here: adam_eps, amsgrad, batch_size, double_dqn, "
             "eps_decay_steps, eps_end, eps_start, gamma, grad_clip, gradient_steps, huber_delta, "

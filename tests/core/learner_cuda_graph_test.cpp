@@ -9,6 +9,7 @@
 
 #include "core/experiment_config.h"
 #include "core/learner.h"
+#include "models/encoders/encoder_kind.h"
 
 namespace {
 
@@ -64,7 +65,7 @@ TEST_CASE("Learner cuda: the CUDA-graph update gives the eager update's paramete
     return;
   }
   REQUIRE(mdqn::core::GraphedUpdate::built());
-  for (const std::string kind : {"mamba", "lstm", "transformer", "dqn"}) {
+  for (const std::string kind : mdqn::models::encoder_names()) {
     INFO("encoder " << kind);
     mdqn::core::ExperimentConfig cfg;
     cfg.model.encoder = kind;

@@ -14,6 +14,9 @@
 #include "core/agent_config.h"
 #include "core/learner.h"
 #include "replay/replay_buffer.h"
+#include "models/mamba_block.h"
+#include "models/encoders/transformer.h"
+#include "models/encoders/encoder_kind.h"
 
 namespace {
 
@@ -32,20 +35,20 @@ struct Case {
 
 std::vector<Case> cases() {
   std::vector<Case> out;
-  for (const std::string enc : {"dqn", "lstm", "transformer", "mamba"}) {
+  for (const std::string enc : mdqn::models::encoder_names()) {
     QNetworkConfig m;
     m.encoder = enc;
     m.d_model = 32;
     m.embedding.hidden = {48};
-    m.mamba.d_state = 8;
-    m.transformer.n_heads = 4;
+    m.options<mdqn::models::MambaConfig>().d_state = 8;
+    m.options<mdqn::models::TransformerConfig>().n_heads = 4;
     m.head_hidden = {16};
     out.push_back({enc, m, {25}, 6, false});
   }
   QNetworkConfig cnn;
   cnn.encoder = "mamba";
   cnn.d_model = 32;
-  cnn.mamba.d_state = 8;
+  cnn.options<mdqn::models::MambaConfig>().d_state = 8;
   cnn.embedding.kind = "nature_cnn";
   out.push_back({"nature_cnn+mamba", cnn, {2, 44, 44}, 3, true});
   return out;

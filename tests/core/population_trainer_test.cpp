@@ -18,6 +18,7 @@
 #include "tests/support/run_output.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_run.h"
+#include "models/mamba_block.h"
 
 namespace fs = std::filesystem;
 using mdqn::core::ExperimentConfig;
@@ -179,9 +180,9 @@ TEST_CASE("Population trainer: incompatible runs are refused, complete ones skip
   runs[1].config.model.encoder = "lstm";
   CHECK_THROWS_WITH(mdqn::core::train_population(runs, quiet()), Catch::Contains("model.encoder: dqn vs lstm"));
   runs[1].config.model.encoder = "dqn";
-  runs[1].config.model.mamba.d_state = 16;
+  runs[1].config.model.options<mdqn::models::MambaConfig>().d_state = 16;
   CHECK_THROWS_WITH(mdqn::core::train_population(runs, quiet()), Catch::Contains("model.mamba.d_state: 8 vs 16"));
-  runs[1].config.model.mamba.d_state = 8;
+  runs[1].config.model.options<mdqn::models::MambaConfig>().d_state = 8;
   const auto first = mdqn::core::train_population({runs[0]}, quiet());
   CHECK(first[0].finished);
   const std::string summary = slurp(fs::path(runs[0].dir) / "summary.json");

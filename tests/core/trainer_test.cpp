@@ -12,6 +12,8 @@
 #include "tests/support/run_output.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_run.h"
+#include "models/encoders/transformer.h"
+#include "models/encoders/encoder_kind.h"
 
 namespace fs = std::filesystem;
 using mdqn::core::ExperimentConfig;
@@ -62,7 +64,7 @@ TEST_CASE("Trainer: the actor's window slides with the episode", "[core][trainer
 }
 
 TEST_CASE("Trainer: each encoder trains end to end and writes a complete run directory", "[core][trainer][slow]") {
-  for (const std::string enc : {"dqn", "lstm", "transformer", "mamba"}) {
+  for (const std::string enc : mdqn::models::encoder_names()) {
     DYNAMIC_SECTION(enc) {
       mdqn::testing::TempDir dir;
       const auto run = (dir.path() / enc).string();
@@ -204,7 +206,7 @@ TEST_CASE("Trainer: an injected NaN stops the run and keeps the last good checkp
 TEST_CASE("Trainer: a run with dropout resumes to the uninterrupted result", "[core][trainer][slow]") {
   mdqn::testing::TempDir dir;
   ExperimentConfig c = tiny("transformer", 240);
-  c.model.transformer.dropout = 0.2;
+  c.model.options<mdqn::models::TransformerConfig>().dropout = 0.2;
   c.run.checkpoint_every = 60;
   mdqn::core::train(c, (dir.path() / "straight").string(), quiet());
   const auto run = (dir.path() / "killed").string();

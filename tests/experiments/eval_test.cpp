@@ -13,6 +13,7 @@
 #include "experiments/eval/policy_eval.h"
 #include "experiments/eval/video_writer.h"
 #include "tests/support/temp_dir.h"
+#include "models/mamba_block.h"
 
 namespace fs = std::filesystem;
 using namespace mdqn;
@@ -27,7 +28,7 @@ core::ExperimentConfig tiny(const std::string& encoder) {
   c.model.encoder = encoder;
   c.model.d_model = 16;
   c.model.embedding.hidden = {16};
-  c.model.mamba.d_state = 4;
+  c.model.options<mdqn::models::MambaConfig>().d_state = 4;
   c.agent.sequence_length = 4;
   c.agent.batch_size = 8;
   c.agent.learning_starts = 60;

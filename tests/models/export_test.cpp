@@ -13,6 +13,10 @@
 #include "models/export/torchscript_source.h"
 #include "models/q_network.h"
 #include "tests/support/temp_dir.h"
+#include "models/mamba_block.h"
+#include "models/encoders/transformer.h"
+#include "models/encoders/lstm.h"
+#include "models/encoders/encoder_kind.h"
 
 using mdqn::models::QNetwork;
 using mdqn::models::QNetworkConfig;
@@ -32,15 +36,15 @@ QNetworkConfig base(const std::string& encoder, const std::string& embedding) {
   cfg.d_model = 32;
   cfg.embedding.kind = embedding;
   cfg.embedding.hidden = {48};
-  cfg.mamba.d_state = 8;
-  cfg.transformer.n_heads = 4;
-  cfg.transformer.n_layers = 2;
+  cfg.options<mdqn::models::MambaConfig>().d_state = 8;
+  cfg.options<mdqn::models::TransformerConfig>().n_heads = 4;
+  cfg.options<mdqn::models::TransformerConfig>().n_layers = 2;
   return cfg;
 }
 
 std::vector<Case> cases() {
   std::vector<Case> out;
-  for (const std::string kind : {"dqn", "lstm", "transformer", "mamba"}) {
+  for (const std::string kind : mdqn::models::encoder_names()) {
     out.push_back({kind + "/mlp", base(kind, "mlp"), Shape{5, 5}});
     out.push_back({kind + "/nature_cnn", base(kind, "nature_cnn"), Shape{2, 84, 84}});
   }
@@ -48,15 +52,15 @@ std::vector<Case> cases() {
   Case dueling{"mamba/mlp dueling, 2 layers, head MLP", base("mamba", "mlp"), Shape{8}};
   dueling.cfg.dueling = true;
   dueling.cfg.head_hidden = {16};
-  dueling.cfg.mamba.n_layers = 2;
-  dueling.cfg.mamba.bias = true;
+  dueling.cfg.options<mdqn::models::MambaConfig>().n_layers = 2;
+  dueling.cfg.options<mdqn::models::MambaConfig>().bias = true;
   out.push_back(dueling);
   Case lstm{"lstm/mlp 2 layers, hidden 24 (projection)", base("lstm", "mlp"), Shape{8}};
-  lstm.cfg.lstm.num_layers = 2;
-  lstm.cfg.lstm.hidden = 24;
+  lstm.cfg.options<mdqn::models::LstmConfig>().num_layers = 2;
+  lstm.cfg.options<mdqn::models::LstmConfig>().hidden = 24;
   out.push_back(lstm);
   Case pre{"transformer/mlp pre-LN, no hidden embedding layer", base("transformer", "mlp"), Shape{8}};
-  pre.cfg.transformer.pre_ln = true;
+  pre.cfg.options<mdqn::models::TransformerConfig>().pre_ln = true;
   pre.cfg.embedding.hidden = {};
   out.push_back(pre);
   return out;

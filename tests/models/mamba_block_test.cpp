@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "models/mamba_block.h"
-#include "models/mamba_encoder.h"
+#include "models/encoders/mamba.h"
 #include "tests/models/tensor_checks.h"
 
 using mdqn::models::MambaBlock;
@@ -101,8 +101,8 @@ TEST_CASE("MambaEncoder: multi-layer pre-norm stack gives (B, d_model) and resca
           "[models][mamba_block]") {
   mdqn::models::QNetworkConfig cfg;
   cfg.d_model = 32;
-  cfg.mamba.d_state = 8;
-  cfg.mamba.n_layers = 3;
+  cfg.options<mdqn::models::MambaConfig>().d_state = 8;
+  cfg.options<mdqn::models::MambaConfig>().n_layers = 3;
   torch::manual_seed(5);
   mdqn::models::MambaEncoderImpl enc(cfg, {6}, 5, /*members=*/1);
   CHECK(enc.forward(torch::randn({4, 5, 6})).sizes() == torch::IntArrayRef({4, 32}));

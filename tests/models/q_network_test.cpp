@@ -8,6 +8,9 @@
 #include "models/q_network.h"
 #include "tests/models/tensor_checks.h"
 #include "tests/support/temp_dir.h"
+#include "models/mamba_block.h"
+#include "models/encoders/transformer.h"
+#include "models/encoders/encoder_kind.h"
 
 using mdqn::models::QNetwork;
 using mdqn::models::QNetworkConfig;
@@ -20,12 +23,13 @@ QNetworkConfig config_for(const std::string& encoder) {
   cfg.encoder = encoder;
   cfg.d_model = 32;
   cfg.embedding.hidden = {48};
-  cfg.mamba.d_state = 8;
-  cfg.transformer.n_heads = 4;
+  cfg.options<mdqn::models::MambaConfig>().d_state = 8;
+  cfg.options<mdqn::models::TransformerConfig>().n_heads = 4;
   return cfg;
 }
 
-const std::vector<std::string> kKinds = {"dqn", "lstm", "transformer", "mamba"};
+// Every registered encoder kind: a new kind is covered by these tests without editing them.
+const std::vector<std::string> kKinds = mdqn::models::encoder_names();
 
 }  // namespace
 
@@ -147,10 +151,10 @@ TEST_CASE("copy_parameters: tau = 1 copies, tau < 1 blends, mismatches throw", "
 
 TEST_CASE("QNetwork: bad configs and inputs raise clear errors", "[models][q_network]") {
   using Catch::Matchers::Contains;
-  QNetworkConfig bad = config_for("gru");
-  CHECK_THROWS_WITH(QNetwork(bad, Shape{8}, 4, 6), Contains("model.encoder") && Contains("gru"));
+  QNetworkConfig bad = config_for("s4");
+  CHECK_THROWS_WITH(QNetwork(bad, Shape{8}, 4, 6), Contains("model.encoder") && Contains("s4"));
   QNetworkConfig heads = config_for("transformer");
-  heads.transformer.n_heads = 5;
+  heads.options<mdqn::models::TransformerConfig>().n_heads = 5;
   CHECK_THROWS_WITH(QNetwork(heads, Shape{8}, 4, 6), Contains("n_heads") && Contains("32"));
   CHECK_THROWS_WITH(QNetwork(config_for("dqn"), Shape{8}, 0, 6), Contains("num_actions"));
   QNetwork net(config_for("mamba"), Shape{8}, 4, 6);

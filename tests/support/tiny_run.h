@@ -7,6 +7,8 @@
 #include "core/agent_config.h"
 #include "core/trainer.h"
 #include "tests/support/file_bytes.h"
+#include "models/mamba_block.h"
+#include "models/encoders/transformer.h"
 
 namespace mdqn::testing {
 
@@ -21,9 +23,9 @@ inline core::ExperimentConfig tiny_config(const std::string& encoder, int64_t st
   c.model.encoder = encoder;
   c.model.d_model = 32;
   c.model.embedding.hidden = {32};
-  c.model.mamba.d_state = 8;
-  c.model.transformer.n_heads = 4;
-  c.model.transformer.n_layers = 1;
+  c.model.options<mdqn::models::MambaConfig>().d_state = 8;
+  c.model.options<mdqn::models::TransformerConfig>().n_heads = 4;
+  c.model.options<mdqn::models::TransformerConfig>().n_layers = 1;
   c.agent.sequence_length = 4;
   c.agent.batch_size = 16;
   c.agent.learning_starts = 50;

@@ -1,5 +1,6 @@
 #pragma once
-// Mamba encoder: embedding -> n_layers Mamba blocks -> latent at the last time step.
+// Mamba encoder (`model.encoder: mamba`): embedding -> n_layers Mamba blocks -> latent at the last
+// time step.
 #include <torch/torch.h>
 
 #include "models/encoder.h"
@@ -7,7 +8,7 @@
 
 namespace mdqn::models {
 
-/// n_layers = 1: one bare block, the authors' shape (C.5 of pong-and-dqn-conventions.md).
+/// n_layers = 1: one bare block, the authors' shape (docs/models.md).
 /// n_layers > 1: pre-norm residual blocks x += block(RMSNorm(x)) and a final RMSNorm (mamba-ssm's MixerModel),
 /// with out_proj rescaled by 1/sqrt(n_layers) (GPT-2-style residual scaling, as mamba-ssm).
 class MambaEncoderImpl : public EncoderImpl {

@@ -1,6 +1,6 @@
 #pragma once
-// DTQN-style transformer encoder (Esslinger et al. 2022; spec E.2 of pong-and-dqn-conventions.md):
-// learned positional embedding (zeros at init), causal self-attention, post-LN by default.
+// DTQN-style transformer encoder (`model.encoder: transformer`; Esslinger et al. 2022): learned
+// positional embedding (zeros at init), causal self-attention, post-LN by default.
 #include <torch/torch.h>
 
 #include <vector>
@@ -9,6 +9,17 @@
 #include "models/population_layers.h"
 
 namespace mdqn::models {
+
+/// The `model.transformer` section.
+struct TransformerConfig {
+  static constexpr const char* kKind = "transformer";
+  int64_t n_layers = 2;
+  int64_t n_heads = 8;      ///< must divide d_model
+  int64_t ffn_mult = 4;     ///< FFN hidden = ffn_mult * d_model
+  double dropout = 0.0;
+  bool pre_ln = false;      ///< false = post-LN (DTQN default)
+  void visit(fields::FieldVisitor& v, const QNetworkConfig& net);
+};
 
 /// Causal multi-head self-attention on (P, B, T, d_model); position t attends to positions <= t.
 /// last_only: only the last position's output, (P, B, 1, d_model) (its query sees every key, so no mask).

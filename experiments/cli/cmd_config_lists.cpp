@@ -1,0 +1,61 @@
+// `mdqn config fields` and `mdqn config encoders`: what the registries and field lists hold, for
+// the docs and for the plotting scripts (which read scripts/encoder_kinds.json, written by
+// `mdqn config encoders --json`).
+#include <iostream>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "experiments/cli/commands.h"
+#include "fields/field_docs.h"
+#include "models/encoders/encoder_kind.h"
+#include "models/model_config.h"
+
+namespace mdqn::experiments {
+// JSON through yaml-cpp: a flow mapping of double-quoted strings is JSON.
+std::string encoder_kinds_json() {
+  YAML::Emitter out;
+  out << YAML::DoubleQuoted << YAML::Flow << YAML::BeginMap << YAML::Key << "encoders" << YAML::Value << YAML::Flow
+      << YAML::BeginSeq;
+  for (const auto& k : models::encoder_kinds()) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << k.name;
+    out << YAML::Key << "display_name" << YAML::Value << k.display_name;
+    out << YAML::Key << "plot_color" << YAML::Value << k.plot_color;
+    out << YAML::Key << "summary" << YAML::Value << k.summary;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string model_fields_markdown() {
+  models::QNetworkConfig defaults;
+  fields::FieldDocs docs("model");
+  defaults.visit(docs);
+  return fields::FieldDocs::header() + docs.rows();
+}
+
+void add_config_list_commands(CLI::App& config, int& exit_code) {
+  auto* f = config.add_subcommand("fields", "Print the `model` section's keys as a Markdown table (type, default, "
+                                            "accepted values, meaning), from the same field list the config reader uses");
+  f->callback([&exit_code] {
+    std::cout << model_fields_markdown();
+    exit_code = kExitOk;
+  });
+  auto* e = config.add_subcommand("encoders", "List the registered encoder kinds (model.encoder values) in table order");
+  static bool json = false;
+  e->add_flag("--json", json, "print JSON (scripts/encoder_kinds.json is this output)");
+  e->callback([&exit_code] {
+    if (json) {
+      std::cout << encoder_kinds_json();
+    } else {
+      for (const auto& k : models::encoder_kinds())
+        std::cout << k.name << std::string(k.name.size() < 12 ? 12 - k.name.size() : 1, ' ') << k.display_name
+                  << std::string(k.display_name.size() < 17 ? 17 - k.display_name.size() : 1, ' ') << k.summary << "\n";
+    }
+    exit_code = kExitOk;
+  });
+}
+
+}  // namespace mdqn::experiments
