@@ -9,6 +9,7 @@ mdqn_add_test_binary(mdqn_models_tests mdqn::models SOURCES
   causal_conv1d_test.cpp
   selective_scan_timing_test.cpp
   export_test.cpp
+  gru_test.cpp
 )
 # [cuda] cases: the CUDA kernels against the CPU op; they WARN and return on a machine without a GPU.
 # [emulated] cases: the CUDA forwards' source run on host threads (cuda_host_emulation.h), for CI
