@@ -1,5 +1,5 @@
 #pragma once
-// The environment contract (architecture.md §3.2): Gymnasium semantics, upstream ids, float32
+// The environment contract: Gymnasium semantics, upstream ids, float32
 // observations flattened row-major in the upstream's units. envs/ does not link LibTorch.
 #include <cstdint>
 #include <map>

@@ -1,6 +1,6 @@
 #pragma once
 // The input embedding shared by every encoder kind: applied to each time step independently, so only
-// the temporal encoder differs between models (architecture.md §3.3).
+// the temporal encoder differs between models.
 #include <torch/torch.h>
 
 #include <cstdint>

@@ -38,7 +38,7 @@ struct PlannedRun {
 /// Reads and validates a sweep YAML (top-level key `sweep:`); every problem reported with file:line.
 SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& extra_overrides = {});
 
-/// The overrides that select a variant (config, never code forks; architecture.md §2).
+/// The overrides that select a variant (config, never code forks).
 std::vector<std::string> variant_overrides(const std::string& variant);
 
 /// Expands the grid in a fixed order (model, variant, clip, seed); every run's config is validated.

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's result tables (architecture.md §3.5): per group, one row per (model, variant, clip)
+// The paper's result tables: per group, one row per (model, variant, clip)
 // with Max, Min, Mean ± Std over seeds, a two-sample t-test and Cohen's d against the reference
 // row, plus the IQM with a 95 % stratified-bootstrap CI.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Reading the per-run summary.json files of a sweep (architecture.md §3.4) into typed records.
+// Reading the per-run summary.json files of a sweep into typed records.
 #include <cstdint>
 #include <map>
 #include <string>

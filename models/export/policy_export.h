@@ -1,5 +1,5 @@
 #pragma once
-// Self-contained TorchScript policies (architecture.md §3.3): a torch::jit::Module holding a copy
+// Self-contained TorchScript policies: a torch::jit::Module holding a copy
 // of a QNetwork's weights and a generated script of its forward, saved with JSON metadata in the
 // archive's extra files plus a sidecar of sample inputs and native Q-values (<file>.check.pt).
 #include <torch/script.h>
