@@ -14,11 +14,14 @@ add_executable(mdqn_config_fuzz config_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/core/config_reader.cpp
   ${PROJECT_SOURCE_DIR}/core/config_text.cpp
   ${PROJECT_SOURCE_DIR}/core/yaml_document.cpp
+  ${PROJECT_SOURCE_DIR}/core/config_fields.cpp
   ${PROJECT_SOURCE_DIR}/core/config_yaml_models.cpp
   ${PROJECT_SOURCE_DIR}/core/config_yaml_replay.cpp
   ${PROJECT_SOURCE_DIR}/core/experiment_config.cpp)
 target_include_directories(mdqn_config_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(mdqn_config_fuzz PRIVATE yaml-cpp::yaml-cpp mdqn::envs)
+# mdqn::models: the model section's field lists and the encoder registry (models/model_config.cpp,
+# models/encoders/) decode it.
+target_link_libraries(mdqn_config_fuzz PRIVATE yaml-cpp::yaml-cpp mdqn::envs mdqn::models)
 
 add_executable(mdqn_summary_fuzz summary_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/experiments/tables/json_value.cpp
