@@ -15,7 +15,9 @@ namespace {
 // Cephes-style expf: range reduction to [-ln2/2, ln2/2] and a degree-6 polynomial, written without
 // library calls or branches so the N-lane loops vectorise (std::exp would not). About 2 ulp.
 inline float exp_lane(float x) {
-  const float xc = std::min(std::max(x, -87.0f), 88.0f);
+  // max(-87, x) with the constant first maps NaN to -87, so the int conversion below never sees a
+  // NaN (undefined behaviour); the NaN is put back by the select at the end.
+  const float xc = std::min(std::max(-87.0f, x), 88.0f);
   const float t = xc * 1.44269504088896341f + 0.5f;
 #if defined(__SSE4_1__)
   const float fi = std::floor(t);  // one roundps; GCC does not vectorise the trick below with AVX2
@@ -35,7 +37,8 @@ inline float exp_lane(float x) {
   const int32_t bits = (static_cast<int32_t>(fi) + 127) << 23;
   float scale;
   std::memcpy(&scale, &bits, sizeof(scale));
-  return poly * scale * static_cast<float>(x >= -87.0f);  // exact 0 below the float range
+  const float y = poly * scale * static_cast<float>(x >= -87.0f);  // exact 0 below the float range
+  return x == x ? y : x;  // NaN in, NaN out: a diverged member must stay visibly non-finite
 }
 // Cephes-style logf for positive normal x: mantissa in [sqrt(1/2), sqrt(2)) and a degree-8
 // polynomial; selects instead of branches so it vectorises like exp_lane.
