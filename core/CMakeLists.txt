@@ -2,6 +2,7 @@
 # TensorBoard event files (protobuf) are a library of their own without LibTorch: core/tensorboard.
 add_subdirectory(tensorboard)
 add_library(mdqn_core
+  agent_config.cpp
   allocator.cpp
   config_error.cpp
   config_layers.cpp
@@ -25,6 +26,7 @@ add_library(mdqn_core
   population_config.cpp
   progress.cpp
   run_files.cpp
+  run_labels.cpp
   score_metrics.cpp
   sequence_window.cpp
   tensorboard_log.cpp
