@@ -9,7 +9,7 @@ namespace {
 // In the order of variant_names(); table_order is the paper's order of the ablation rows.
 const std::vector<Variant>& variants() {
   static const std::vector<Variant> all = {
-      {"full", "Full Model", 0, {}},
+      {kFullVariant, "Full Model", 0, {}},
       {"no_per", "No PER", 1, {"replay.sampler=uniform"}},
       {"no_encoder", "Encoder Removed", 3, {"model.encoder=dqn"}},
       {"last_state", "Last-State Buffer", 2, {"replay.storage=last_state"}},

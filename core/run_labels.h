@@ -18,6 +18,9 @@ struct Variant {
   std::vector<std::string> overrides;  ///< {"replay.sampler=uniform"}
 };
 
+/// The variant a run is unless it names another: the model as the paper describes it.
+inline constexpr const char* kFullVariant = "full";
+
 /// The variant names in the order full, no_per, no_encoder, last_state.
 const std::vector<std::string>& variant_names();
 

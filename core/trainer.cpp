@@ -18,6 +18,7 @@
 #include "core/population_checkpoint.h"
 #include "core/population_config.h"
 #include "core/progress.h"
+#include "core/run_labels.h"
 #include "core/schedules.h"
 #include "core/score_metrics.h"
 #include "core/sequence_window.h"
@@ -48,8 +49,10 @@ struct Baseline {
 Baseline parse_baseline(const ExperimentConfig& cfg, int64_t num_actions) {
   Baseline b;
   const std::string& p = cfg.run.baseline_policy;
-  b.random = p == "random";
-  b.constant = p.rfind("constant:", 0) == 0 ? std::stoll(p.substr(9)) : -1;
+  if (p.empty()) return b;
+  const BaselinePolicy policy = parse_baseline_policy(p);
+  b.random = policy.kind == BaselinePolicy::Kind::kRandom;
+  b.constant = b.random ? -1 : policy.action;
   if (b.constant >= num_actions)
     throw std::invalid_argument("run.baseline_policy: " + p + " is not an action of " + cfg.env.id +
                                 " (expected constant:0.." + std::to_string(num_actions - 1) + ")");

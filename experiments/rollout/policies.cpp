@@ -1,8 +1,10 @@
 // Scripted policies of `mdqn rollout`; heuristics are the envs' own (Env::heuristic_action).
 #include "experiments/rollout/policies.h"
 
+#include <optional>
 #include <stdexcept>
 
+#include "core/run_labels.h"
 #include "envs/registry.h"
 
 namespace mdqn::experiments {
@@ -58,7 +60,10 @@ std::vector<std::string> envs_with_heuristic() {
 
 std::unique_ptr<ScriptedPolicy> make_policy(const std::string& spec, const envs::Env& env, uint64_t seed) {
   const int64_t n = env.num_actions();
-  if (spec == "random") return std::make_unique<RandomPolicy>(n, seed);
+  if (const std::optional<core::BaselinePolicy> p = core::as_baseline_policy(spec)) {
+    if (p->kind == core::BaselinePolicy::Kind::kRandom) return std::make_unique<RandomPolicy>(n, seed);
+    if (p->action < n) return std::make_unique<ConstantPolicy>(p->action);
+  }
   if (spec == "noop") return std::make_unique<ConstantPolicy>(0);
   if (spec == "heuristic") {
     if (!env.has_heuristic())
@@ -67,20 +72,10 @@ std::unique_ptr<ScriptedPolicy> make_policy(const std::string& spec, const envs:
     return std::make_unique<HeuristicPolicy>(env);
   }
   const std::string prefix = "constant:";
-  if (spec.compare(0, prefix.size(), prefix) == 0) {
-    const std::string k = spec.substr(prefix.size());
-    size_t used = 0;
-    int64_t a = -1;
-    try {
-      a = std::stoll(k, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (k.empty() || used != k.size() || a < 0 || a >= n)
-      throw std::invalid_argument("--policy " + spec + ": expected constant:K with K an integer in [0, " +
-                                  std::to_string(n - 1) + "] for " + env.id() + ", got '" + k + "'");
-    return std::make_unique<ConstantPolicy>(a);
-  }
+  if (spec.compare(0, prefix.size(), prefix) == 0)
+    throw std::invalid_argument("--policy " + spec + ": expected constant:K with K an integer in [0, " +
+                                std::to_string(n - 1) + "] for " + env.id() + ", got '" + spec.substr(prefix.size()) +
+                                "'");
   throw std::invalid_argument("--policy: expected random, noop, constant:K or heuristic, got '" + spec + "'");
 }
 

@@ -6,6 +6,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "core/run_labels.h"
 #include "experiments/sweep/populations.h"
 
 namespace mdqn::experiments {
@@ -39,12 +40,21 @@ std::optional<double> number(const std::string& s) {
   return x;
 }
 
+// The baseline policy a model spells, as a run name writes it (constant-2, the file-safe constant:2 of
+// place_run in experiments/sweep/sweep_spec.cpp) or as a config does; nullopt for a learned model.
+std::optional<core::BaselinePolicy> baseline_of(const std::string& model) {
+  std::string m = model;
+  std::replace(m.begin(), m.end(), '-', ':');
+  return core::as_baseline_policy(m);
+}
+
 // Whether the run's `have` (from its name) matches the --only value `want`.
 bool matches(const std::string& key, const std::string& want, const std::string& have) {
   if (key == "model") {
-    std::string w = want;
-    std::replace(w.begin(), w.end(), ':', '-');  // constant:2 is named constant-2
-    return have == w || (w == "constant" && have.rfind("constant-", 0) == 0);
+    const std::optional<core::BaselinePolicy> run_policy = baseline_of(have);
+    if (want == "constant") return run_policy && run_policy->kind == core::BaselinePolicy::Kind::kConstant;
+    if (const std::optional<core::BaselinePolicy> wanted = baseline_of(want)) return run_policy == wanted;
+    return have == want;
   }
   if (key == "clip" || key == "seed") {
     const auto a = number(want), b = number(have);

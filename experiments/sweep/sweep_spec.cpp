@@ -7,6 +7,7 @@
 
 #include "core/config_reader.h"
 #include "core/experiment_config.h"
+#include "core/run_labels.h"
 #include "envs/registry.h"
 #include "models/encoders/encoder_kind.h"
 
@@ -15,6 +16,13 @@ namespace mdqn::experiments {
 namespace fs = std::filesystem;
 
 namespace {
+// "a, b, c" for an issue message.
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
 std::string clip_text(double c) {
   std::ostringstream os;
   os << c;
@@ -63,18 +71,16 @@ SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& ex
     core::ConfigReader ref = r.child("reference");
     ref.read("model", s.reference_model);
     ref.read("clip", s.reference_clip, core::non_negative());
-    ref.read_choice("variant", s.reference_variant, {"full", "no_per", "no_encoder", "last_state"});
+    ref.read_choice("variant", s.reference_variant, core::variant_names());
     ref.finish();
   }
   const std::vector<std::string> kinds = models::encoder_names();
-  std::string kind_list;
-  for (const auto& k : kinds) kind_list += (kind_list.empty() ? "" : ", ") + k;
   for (const auto& m : s.models)
     if (std::find(kinds.begin(), kinds.end(), m) == kinds.end())
-      r.add_issue("models", "expected models from the registered encoders {" + kind_list + "}, got '" + m + "'");
+      r.add_issue("models", "expected models from the registered encoders {" + joined(kinds) + "}, got '" + m + "'");
   for (const auto& v : s.variants)
-    if (v != "full" && v != "no_per" && v != "no_encoder" && v != "last_state")
-      r.add_issue("variants", "expected variants from {full, no_per, no_encoder, last_state}, got '" + v + "'");
+    if (!core::find_variant(v))
+      r.add_issue("variants", "expected variants from {" + joined(core::variant_names()) + "}, got '" + v + "'");
   for (double c : s.clips)
     if (c < 0) r.add_issue("clips", "expected clips >= 0, got " + clip_text(c));
   for (int64_t seed : s.seeds)
@@ -91,13 +97,6 @@ SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& ex
   return s;
 }
 
-std::vector<std::string> variant_overrides(const std::string& variant) {
-  if (variant == "no_per") return {"replay.sampler=uniform"};
-  if (variant == "no_encoder") return {"model.encoder=dqn"};
-  if (variant == "last_state") return {"replay.storage=last_state"};
-  return {};
-}
-
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
   const std::vector<core::ConfigLayer> base = core::load_config_layers(spec.base);
   std::vector<PlannedRun> runs;
@@ -109,7 +108,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
           PlannedRun run;
           run.overrides = spec.overrides;
           run.overrides.push_back("model.encoder=" + model);
-          for (const auto& o : variant_overrides(variant)) run.overrides.push_back(o);
+          for (const auto& o : core::parse_variant(variant).overrides) run.overrides.push_back(o);
           run.overrides.push_back("run.variant=" + variant);
           run.overrides.push_back("agent.grad_clip=" + clip_text(clip));
           run.overrides.push_back("run.seed=" + std::to_string(seed));
@@ -127,10 +126,11 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
   // Baseline rows: the same env, seeds and step window, a fixed policy and no learning.
   std::vector<std::string> policies;
   for (const auto& b : spec.baselines) {
-    if (b == "random") policies.push_back("random");
+    if (b == "random") policies.push_back(core::BaselinePolicy{}.to_string());
     if (b == "constant" && !runs.empty()) {
       const int64_t n = envs::make(runs.front().config.env.id, runs.front().config.env.options)->num_actions();
-      for (int64_t k = 0; k < n; ++k) policies.push_back("constant:" + std::to_string(k));
+      for (int64_t k = 0; k < n; ++k)
+        policies.push_back(core::BaselinePolicy{core::BaselinePolicy::Kind::kConstant, k}.to_string());
     }
   }
   for (const auto& policy : policies)
@@ -143,7 +143,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
       std::vector<core::ConfigLayer> layers = base;
       for (const auto& o : run.overrides) layers.push_back(core::parse_override(o));
       run.config = core::decode_experiment(layers);
-      place_run(spec, run, policy, "full", "0", seed);
+      place_run(spec, run, policy, core::kFullVariant, "0", seed);
       runs.push_back(std::move(run));
     }
   if (!issues.empty()) throw core::ConfigError(issues);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/agent_config.h"
+#include "core/run_labels.h"
 
 namespace mdqn::experiments {
 
@@ -15,7 +16,7 @@ struct SweepSpec {
   std::string base;                   ///< base experiment YAML (relative to the sweep file)
   std::string out_dir = "results";
   std::vector<std::string> models = {"mamba", "lstm", "transformer", "dqn"};
-  std::vector<std::string> variants = {"full"};
+  std::vector<std::string> variants = {core::kFullVariant};
   std::vector<double> clips = {0.1, 0.5, 1.0};
   std::vector<int64_t> seeds = {0, 1, 2, 3, 4};
   std::vector<std::string> overrides; ///< applied to every run, before the grid's own
@@ -24,7 +25,7 @@ struct SweepSpec {
   std::vector<std::string> baselines;
   std::string reference_model = "mamba";
   double reference_clip = 0.5;
-  std::string reference_variant = "full";
+  std::string reference_variant = core::kFullVariant;
 };
 
 /// One expanded run.
@@ -37,9 +38,6 @@ struct PlannedRun {
 
 /// Reads and validates a sweep YAML (top-level key `sweep:`); every problem reported with file:line.
 SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& extra_overrides = {});
-
-/// The overrides that select a variant (config, never code forks).
-std::vector<std::string> variant_overrides(const std::string& variant);
 
 /// Expands the grid in a fixed order (model, variant, clip, seed); every run's config is validated.
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec);

@@ -4,13 +4,15 @@
 #include <optional>
 #include <string>
 
+#include "core/run_labels.h"
+
 namespace mdqn::experiments {
 
 /// Which cell is the reference: model + clip, and the variant (default "full").
 struct ReferenceSpec {
   std::string model;
   double clip = 0;
-  std::string variant = "full";
+  std::string variant = core::kFullVariant;
   std::string to_string() const;  ///< "mamba:0.5:full"
 };
 

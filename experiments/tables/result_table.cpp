@@ -6,11 +6,12 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "core/run_labels.h"
 #include "models/encoders/encoder_kind.h"
 
 namespace mdqn::experiments {
 
-bool is_baseline(const std::string& model) { return model == "random" || model.rfind("constant:", 0) == 0; }
+bool is_baseline(const std::string& model) { return core::as_baseline_policy(model).has_value(); }
 
 namespace {
 
@@ -22,10 +23,10 @@ int model_rank(const std::string& m) {
   return it == order.end() ? static_cast<int>(order.size()) : static_cast<int>(it - order.begin());
 }
 
+// The paper's ablation order; unknown variants sort after the known ones.
 int variant_rank(const std::string& v) {
-  static const std::vector<std::string> order = {"full", "no_per", "last_state", "no_encoder"};
-  const auto it = std::find(order.begin(), order.end(), v);
-  return it == order.end() ? static_cast<int>(order.size()) : static_cast<int>(it - order.begin());
+  const core::Variant* known = core::find_variant(v);
+  return known ? known->table_order : static_cast<int>(core::variant_names().size());
 }
 
 // Learned rows first (variant, model, clip descending), then the fixed-policy baselines.
@@ -66,17 +67,14 @@ void finish_row(TableRow& row, const TableOptions& options) {
 std::string display_model(const std::string& model) {
   for (const auto& kind : models::encoder_kinds())
     if (kind.name == model) return kind.display_name;
-  if (model == "random") return "Random policy";
-  if (model.rfind("constant:", 0) == 0) return "Constant action " + model.substr(9);
+  if (const std::optional<core::BaselinePolicy> p = core::as_baseline_policy(model))
+    return p->kind == core::BaselinePolicy::Kind::kRandom ? "Random policy" : "Constant action " + std::to_string(p->action);
   return model;
 }
 
 std::string display_variant(const std::string& variant) {
-  if (variant == "full") return "Full Model";
-  if (variant == "no_per") return "No PER";
-  if (variant == "no_encoder") return "Encoder Removed";
-  if (variant == "last_state") return "Last-State Buffer";
-  return variant;
+  const core::Variant* known = core::find_variant(variant);
+  return known ? known->display_name : variant;
 }
 
 std::string display_clip(double clip) {

@@ -5,6 +5,7 @@ mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
   flat_optimizer_test.cpp
   progress_test.cpp
   run_files_test.cpp
+  run_labels_test.cpp
   score_metrics_test.cpp
   sequence_window_test.cpp
   tensorboard_test.cpp
