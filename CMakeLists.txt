@@ -32,6 +32,7 @@ include(Warnings)
 include(CudaOps)
 
 # Dependencies point down only: envs, replay, models <- core <- experiments (and its bench/).
+add_subdirectory(util)
 add_subdirectory(fields)
 add_subdirectory(envs)
 add_subdirectory(replay)

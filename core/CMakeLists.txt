@@ -38,7 +38,7 @@ target_include_directories(mdqn_core PUBLIC ${PROJECT_SOURCE_DIR})
 # yaml-cpp is PUBLIC: core/config_reader.h exposes YAML::Node in ConfigLayer. spdlog is PRIVATE and
 # linked before torch so Debian's fmt headers win over the fmt bundled in PyTorch 2.x.
 target_link_libraries(mdqn_core
-  PRIVATE spdlog::spdlog mdqn::tb
+  PRIVATE spdlog::spdlog mdqn::tb mdqn::util
   PUBLIC yaml-cpp::yaml-cpp mdqn::envs mdqn::replay mdqn::models)
 # CUDA graphs of the update step (run.cuda_graph) need only a LibTorch with CUDA, not nvcc.
 if(TARGET torch_cuda)

@@ -13,7 +13,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "util/json_text.h"
+
 namespace mdqn::core {
+
+using util::json_number;
+using util::json_string;
 
 namespace fs = std::filesystem;
 
@@ -43,33 +48,17 @@ void sync_path(const std::string& path) {
   ::close(fd);
 }
 
-namespace {
-std::string quote(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
-std::string number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream os;
-  os << std::setprecision(17) << v;
-  return os.str();
-}
-}  // namespace
-
 std::string RunSummary::to_json() const {
   std::ostringstream os;
-  os << "{\"env\": " << quote(env) << ", \"model\": " << quote(model) << ", \"variant\": " << quote(variant)
-     << ", \"clip\": " << number(clip) << ", \"seed\": " << seed << ",\n \"steps\": " << steps << ", \"metrics\": {";
+  os << "{\"env\": " << json_string(env) << ", \"model\": " << json_string(model)
+     << ", \"variant\": " << json_string(variant) << ", \"clip\": " << json_number(clip)
+     << ", \"seed\": " << seed << ",\n \"steps\": " << steps << ", \"metrics\": {";
   bool first = true;
   for (const auto& kv : metrics) {
-    os << (first ? "" : ", ") << quote(kv.first) << ": " << number(kv.second);
+    os << (first ? "" : ", ") << json_string(kv.first) << ": " << json_number(kv.second);
     first = false;
   }
-  os << "},\n \"wall_seconds\": " << number(wall_seconds) << "}\n";
+  os << "},\n \"wall_seconds\": " << json_number(wall_seconds) << "}\n";
   return os.str();
 }
 

@@ -38,7 +38,7 @@ add_library(mdqn_experiments
 add_library(mdqn::experiments ALIAS mdqn_experiments)
 target_include_directories(mdqn_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mdqn_experiments PRIVATE MDQN_VERSION="${PROJECT_VERSION}")
-target_link_libraries(mdqn_experiments PUBLIC mdqn::core CLI11::CLI11 box2d::box2d)
+target_link_libraries(mdqn_experiments PUBLIC mdqn::core CLI11::CLI11 box2d::box2d PRIVATE mdqn::util)
 if(MDQN_HAVE_OPENCV)
   target_link_libraries(mdqn_experiments PRIVATE ${OpenCV_LIBS})
   set_property(SOURCE eval/video_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS MDQN_HAVE_OPENCV=1)

@@ -23,7 +23,7 @@ target_sources(mdqn_models PRIVATE ${mdqn_encoder_sources})
 add_library(mdqn::models ALIAS mdqn_models)
 target_include_directories(mdqn_models PUBLIC ${PROJECT_SOURCE_DIR})
 # torch is PUBLIC: model headers expose torch::nn modules and tensors.
-target_link_libraries(mdqn_models PUBLIC mdqn::fields ${TORCH_LIBRARIES})
+target_link_libraries(mdqn_models PUBLIC mdqn::fields ${TORCH_LIBRARIES} PRIVATE mdqn::util)
 if(MDQN_HAS_CUDA_OPS)
   target_compile_definitions(mdqn_models PRIVATE MDQN_HAS_CUDA_OPS)
   target_sources(mdqn_models PRIVATE

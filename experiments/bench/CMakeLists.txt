@@ -18,5 +18,5 @@ add_library(mdqn::bench ALIAS mdqn_bench)
 target_include_directories(mdqn_bench PUBLIC ${PROJECT_SOURCE_DIR})
 # To find scripts/bench/ (the Python reference update) next to the sources.
 target_compile_definitions(mdqn_bench PRIVATE MDQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(mdqn_bench PUBLIC mdqn::core CLI11::CLI11)
+target_link_libraries(mdqn_bench PUBLIC mdqn::core CLI11::CLI11 PRIVATE mdqn::util)
 mdqn_set_warnings(mdqn_bench)

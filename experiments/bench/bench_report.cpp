@@ -13,7 +13,12 @@
 
 #include <torch/cuda.h>
 
+#include "util/json_text.h"
+
 namespace mdqn::experiments {
+
+using util::json_number;
+using util::json_string;
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -70,20 +75,8 @@ void print_report(const BenchReport& r) {
 }
 
 namespace {
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') { o += "\\n"; continue; }
-    o += c;
-  }
-  return "\"" + o + "\"";
-}
-std::string num(double v) {
-  std::ostringstream os;
-  os << std::setprecision(10) << v;
-  return os.str();
-}
+// Ten significant digits: timings are not more precise than that.
+std::string num(double v) { return json_number(v, 10); }
 }  // namespace
 
 void write_json(const std::vector<BenchReport>& reports, const std::string& path) {
@@ -91,20 +84,21 @@ void write_json(const std::vector<BenchReport>& reports, const std::string& path
   os << "{\"benchmarks\": [";
   for (size_t i = 0; i < reports.size(); ++i) {
     const auto& r = reports[i];
-    os << (i ? ",\n " : "\n ") << "{\"title\": " << esc(r.title) << ", \"notes\": [";
-    for (size_t j = 0; j < r.notes.size(); ++j) os << (j ? ", " : "") << esc(r.notes[j]);
+    os << (i ? ",\n " : "\n ") << "{\"title\": " << json_string(r.title) << ", \"notes\": [";
+    for (size_t j = 0; j < r.notes.size(); ++j) os << (j ? ", " : "") << json_string(r.notes[j]);
     os << "], \"rows\": [";
     for (size_t j = 0; j < r.rows.size(); ++j) {
       const auto& row = r.rows[j];
-      os << (j ? ", " : "") << "{\"name\": " << esc(row.name) << ", \"median\": " << num(row.median)
-         << ", \"min\": " << num(row.min) << ", \"max\": " << num(row.max) << ", \"unit\": " << esc(row.unit)
+      os << (j ? ", " : "") << "{\"name\": " << json_string(row.name) << ", \"median\": " << num(row.median)
+         << ", \"min\": " << num(row.min) << ", \"max\": " << num(row.max) << ", \"unit\": " << json_string(row.unit)
          << ", \"samples\": " << row.samples << "}";
     }
     os << "], \"ratios\": [";
     for (size_t j = 0; j < r.ratios.size(); ++j) {
       const auto& q = r.ratios[j];
-      os << (j ? ", " : "") << "{\"name\": " << esc(q.name) << ", \"value\": " << num(q.value)
-         << ", \"unit\": " << esc(q.unit) << ", \"target\": " << esc(q.target) << ", \"met\": " << (q.met ? "true" : "false") << "}";
+      os << (j ? ", " : "") << "{\"name\": " << json_string(q.name) << ", \"value\": " << num(q.value)
+         << ", \"unit\": " << json_string(q.unit) << ", \"target\": " << json_string(q.target)
+         << ", \"met\": " << (q.met ? "true" : "false") << "}";
     }
     os << "]}";
   }

@@ -13,8 +13,12 @@
 #include "core/run_files.h"
 #include "experiments/sweep/populations.h"
 #include "experiments/tables/json_value.h"
+#include "util/json_text.h"
 
 namespace mdqn::experiments {
+
+using util::json_number;
+using util::json_string;
 
 namespace fs = std::filesystem;
 
@@ -23,31 +27,8 @@ constexpr const char* kFormat = "mdqn-sweep-plan";
 
 std::string absolute(const std::string& path) { return fs::absolute(path).lexically_normal().string(); }
 
-// JSON string literal; config YAML holds newlines and quotes, so control characters are escaped too.
-std::string quote(const std::string& s) {
-  std::string o = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += static_cast<char>(c);
-    } else if (c == '\n') {
-      o += "\\n";
-    } else if (c == '\t') {
-      o += "\\t";
-    } else if (c == '\r') {
-      o += "\\r";
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else {
-      o += static_cast<char>(c);
-    }
-  }
-  return o + "\"";
-}
-
-std::string number(double v) {
+// A number as an error message quotes it (infinities included, which JSON would write as null).
+std::string number_text(double v) {
   std::ostringstream os;
   os << std::setprecision(17) << v;
   return os.str();
@@ -91,7 +72,7 @@ class Fields {
   }
   double non_negative(const std::string& key) {
     const double x = get(key, JsonValue::Type::kNumber).as_number();
-    if (x < 0) fail(key, "expected a number >= 0, got " + number(x));
+    if (x < 0) fail(key, "expected a number >= 0, got " + number_text(x));
     return x;
   }
   // Unknown keys are refused, as in configs: a typo must not be silently ignored.
@@ -177,22 +158,24 @@ SweepPlan make_plan(const SweepSpec& spec, const std::vector<PlannedRun>& runs, 
 
 std::string plan_to_json(const SweepPlan& plan) {
   std::ostringstream os;
-  os << "{\n  \"format\": " << quote(kFormat) << ",\n  \"version\": " << kPlanVersion
-     << ",\n  \"sweep\": " << quote(plan.sweep) << ",\n  \"sweep_dir\": " << quote(plan.sweep_dir)
-     << ",\n  \"sweep_yaml\": " << quote(plan.sweep_yaml) << ",\n  \"runs\": [";
+  os << "{\n  \"format\": " << json_string(kFormat) << ",\n  \"version\": " << kPlanVersion
+     << ",\n  \"sweep\": " << json_string(plan.sweep) << ",\n  \"sweep_dir\": " << json_string(plan.sweep_dir)
+     << ",\n  \"sweep_yaml\": " << json_string(plan.sweep_yaml) << ",\n  \"runs\": [";
   for (size_t i = 0; i < plan.runs.size(); ++i) {
     const PlanRun& r = plan.runs[i];
-    os << (i ? "," : "") << "\n    {\"name\": " << quote(r.name) << ",\n     \"dir\": " << quote(r.dir)
-       << ",\n     \"resources\": {\"num_cpus\": " << number(r.num_cpus) << ", \"num_gpus\": " << number(r.num_gpus)
-       << "},\n     \"config_yaml\": " << quote(r.config_yaml) << "}";
+    os << (i ? "," : "") << "\n    {\"name\": " << json_string(r.name) << ",\n     \"dir\": " << json_string(r.dir)
+       << ",\n     \"resources\": {\"num_cpus\": " << json_number(r.num_cpus)
+       << ", \"num_gpus\": " << json_number(r.num_gpus)
+       << "},\n     \"config_yaml\": " << json_string(r.config_yaml) << "}";
   }
   os << "\n  ],\n  \"expected_runs\": [";
-  for (size_t i = 0; i < plan.expected_runs.size(); ++i) os << (i ? ",\n    " : "\n    ") << quote(plan.expected_runs[i]);
+  for (size_t i = 0; i < plan.expected_runs.size(); ++i)
+    os << (i ? ",\n    " : "\n    ") << json_string(plan.expected_runs[i]);
   os << "\n  ],\n  \"populations\": [";
   for (size_t g = 0; g < plan.populations.size(); ++g) {
     os << (g ? ",\n    [" : "\n    [");
     for (size_t k = 0; k < plan.populations[g].size(); ++k)
-      os << (k ? ", " : "") << quote(plan.runs[plan.populations[g][k]].name);
+      os << (k ? ", " : "") << json_string(plan.runs[plan.populations[g][k]].name);
     os << "]";
   }
   os << "\n  ]\n}\n";
@@ -211,7 +194,7 @@ SweepPlan plan_from_json(const std::string& text, const std::string& source) {
   const double version = top.get("version", JsonValue::Type::kNumber).as_number();
   if (version != kPlanVersion && version != 1)
     top.fail("version", "expected 1 or " + std::to_string(kPlanVersion) + " (this mdqn's plan formats), got " +
-                            number(version));
+                            number_text(version));
   SweepPlan plan;
   plan.sweep = top.text("sweep");
   plan.sweep_dir = top.abs_path("sweep_dir");

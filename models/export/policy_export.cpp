@@ -10,26 +10,13 @@
 #include <stdexcept>
 
 #include "models/export/torchscript_source.h"
+#include "util/json_text.h"
 
 namespace mdqn::models {
-namespace {
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
+using util::json_string;
+
+namespace {
 
 std::string int_array(const std::vector<int64_t>& v) {
   std::string out = "[";
@@ -71,25 +58,27 @@ torch::jit::Module build_policy_module(const QNetworkImpl& net) {
 std::string policy_metadata_json(const QNetworkImpl& net, const PolicyInfo& info) {
   const auto& cfg = net.config();
   std::ostringstream o;
-  o << "{\n  \"format\": \"mdqn-policy/1\",\n  \"env_id\": " << quote(info.env_id) << ",\n  \"env_options\": {";
+  o << "{\n  \"format\": \"mdqn-policy/1\",\n  \"env_id\": " << json_string(info.env_id) << ",\n  \"env_options\": {";
   size_t k = 0;
-  for (const auto& [key, value] : info.env_options) o << (k++ ? ", " : "") << quote(key) << ": " << quote(value);
+  for (const auto& [key, value] : info.env_options)
+    o << (k++ ? ", " : "") << json_string(key) << ": " << json_string(value);
   o << "},\n  \"obs_shape\": " << int_array(net.obs_shape()) << ",\n  \"sequence_length\": " << net.sequence_length()
     << ",\n  \"num_actions\": " << net.num_actions() << ",\n  \"action_names\": [";
   for (int64_t a = 0; a < net.num_actions(); ++a) {
     const std::string name = static_cast<size_t>(a) < info.action_names.size() ? info.action_names[a] : std::to_string(a);
-    o << (a ? ", " : "") << quote(name);
+    o << (a ? ", " : "") << json_string(name);
   }
-  o << "],\n  \"model\": {\"encoder\": " << quote(cfg.encoder) << ", \"embedding\": " << quote(cfg.embedding.kind)
+  o << "],\n  \"model\": {\"encoder\": " << json_string(cfg.encoder)
+    << ", \"embedding\": " << json_string(cfg.embedding.kind)
     << ", \"d_model\": " << cfg.d_model << ", \"dueling\": " << (cfg.dueling ? "true" : "false") << "},\n"
     << "  \"input\": {\"dtype\": \"float32\", \"layout\": \"(B, T, *obs_shape), oldest observation first\"},\n"
-    << "  \"preprocessing\": " << quote(
+    << "  \"preprocessing\": " << json_string(
            "observations exactly as the mdqn env returns them (float32, upstream units; pixel envs: their own "
            "frame preprocessing, set by env_options) and no scaling beyond the network's own (nature_cnn divides by "
            "255). The window holds the last T observations; at an episode start it is filled by repeating the first "
            "observation. Greedy action = argmax of the Q-values.")
-    << ",\n  \"output\": \"Q-values (B, num_actions)\",\n  \"mdqn_version\": " << quote(info.mdqn_version)
-    << ",\n  \"libtorch_version\": " << quote(TORCH_VERSION) << "\n}\n";
+    << ",\n  \"output\": \"Q-values (B, num_actions)\",\n  \"mdqn_version\": " << json_string(info.mdqn_version)
+    << ",\n  \"libtorch_version\": " << json_string(TORCH_VERSION) << "\n}\n";
   return o.str();
 }
 

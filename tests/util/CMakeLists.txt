@@ -1,0 +1,3 @@
+mdqn_add_test_binary(mdqn_util_tests mdqn::util SOURCES
+  json_text_test.cpp
+)
