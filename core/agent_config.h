@@ -1,16 +1,18 @@
 #pragma once
 // Configuration of the DQN agent, the run and the whole experiment (a composition of sections).
-// YAML decoding: core/experiment_config.cpp (change both together).
+// The agent and run sections list their fields once, in visit() (core/agent_config.cpp): the YAML
+// decoder and emitter, the docs table and the checks walk that list.
 #include <cstdint>
 #include <map>
 #include <string>
 
+#include "fields/field_visitor.h"
 #include "models/model_config.h"
 #include "replay/replay_config.h"
 
 namespace mdqn::core {
 
-/// Learner and actor hyperparameters. Defaults: the authors' highway code (specs C.5).
+/// Learner and actor hyperparameters. Defaults: the authors' highway settings (docs/reproducing.md).
 struct AgentConfig {
   int64_t sequence_length = 8;     ///< T, observations per state sequence, >= 1
   double gamma = 0.8;              ///< discount, [0, 1]
@@ -31,6 +33,8 @@ struct AgentConfig {
   double eps_start = 1.0;          ///< epsilon-greedy schedule, linear in env steps
   double eps_end = 0.01;
   int64_t eps_decay_steps = 14000; ///< steps from eps_start to eps_end, >= 1
+
+  void visit(fields::FieldVisitor& v);
 };
 
 /// Run-level settings.
@@ -56,6 +60,8 @@ struct RunConfig {
   std::string baseline_policy;
   /// Ablation label recorded in summary.json: full, no_per, no_encoder, last_state.
   std::string variant = "full";
+
+  void visit(fields::FieldVisitor& v);
 };
 
 /// Environment section: an upstream id plus upstream-named options (validated by the env).

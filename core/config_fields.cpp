@@ -13,6 +13,10 @@ void FieldReader::field(const char* key, double& v, fields::RealRange range, con
   r_.read(key, v, [range](double x) { return range.problem(x); });
 }
 
+void FieldReader::text(const char* key, std::string& v, const fields::TextRule& rule, const char*) {
+  r_.read(key, v, rule.problem);
+}
+
 void FieldReader::choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char*) {
   r_.read_choice(key, v, choices);
 }
@@ -44,6 +48,10 @@ void FieldEmitter::field(const char* key, int64_t& v, fields::IntRange, const ch
 }
 
 void FieldEmitter::field(const char* key, double& v, fields::RealRange, const char*) {
+  out_ << YAML::Key << key << YAML::Value << v;
+}
+
+void FieldEmitter::text(const char* key, std::string& v, const fields::TextRule&, const char*) {
   out_ << YAML::Key << key << YAML::Value << v;
 }
 

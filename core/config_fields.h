@@ -16,6 +16,7 @@ class FieldReader final : public fields::FieldVisitor {
   void field(const char* key, bool& v, const char* doc) override;
   void field(const char* key, int64_t& v, fields::IntRange range, const char* doc) override;
   void field(const char* key, double& v, fields::RealRange range, const char* doc) override;
+  void text(const char* key, std::string& v, const fields::TextRule& rule, const char* doc) override;
   void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override;
   void list(const char* key, std::vector<int64_t>& v, fields::IntRange each, const char* doc) override;
   void section(const char* key, const std::function<void(FieldVisitor&)>& body, const char* doc) override;
@@ -33,6 +34,7 @@ class FieldEmitter final : public fields::FieldVisitor {
   void field(const char* key, bool& v, const char* doc) override;
   void field(const char* key, int64_t& v, fields::IntRange range, const char* doc) override;
   void field(const char* key, double& v, fields::RealRange range, const char* doc) override;
+  void text(const char* key, std::string& v, const fields::TextRule& rule, const char* doc) override;
   void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override;
   void list(const char* key, std::vector<int64_t>& v, fields::IntRange each, const char* doc) override;
   void section(const char* key, const std::function<void(FieldVisitor&)>& body, const char* doc) override;

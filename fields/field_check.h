@@ -1,6 +1,7 @@
 #pragma once
 // The constructor check: runs a config's field list against its own values (no YAML), so a model
 // built from a hand-made struct refuses the same values the YAML decoder refuses, with the same key.
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -18,7 +19,12 @@ class FieldChecker final : public FieldVisitor {
     if (const std::string p = range.problem(v); !p.empty()) add(key, p + ", got " + std::to_string(v));
   }
   void field(const char* key, double& v, RealRange range, const char*) override {
+    // Numbers must be finite, as the YAML reader requires; a range alone would pass inf at an open end.
+    if (!std::isfinite(v)) return add(key, "a finite number, got " + RealRange::fmt(v));
     if (const std::string p = range.problem(v); !p.empty()) add(key, p + ", got " + RealRange::fmt(v));
+  }
+  void text(const char* key, std::string& v, const TextRule& rule, const char*) override {
+    if (const std::string p = rule.problem(v); !p.empty()) add(key, p + ", got '" + v + "'");
   }
   void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char*) override {
     for (const auto& c : choices)

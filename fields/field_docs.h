@@ -19,6 +19,9 @@ class FieldDocs final : public FieldVisitor {
   void field(const char* key, double& v, RealRange range, const char* doc) override {
     row(key, "real", RealRange::fmt(v), range.text(), doc);
   }
+  void text(const char* key, std::string& v, const TextRule& rule, const char* doc) override {
+    row(key, "string", v, rule.accepted, doc);
+  }
   void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override {
     std::string list;
     for (const auto& c : choices) list += (list.empty() ? "" : ", ") + ("`" + c + "`");
@@ -44,8 +47,9 @@ class FieldDocs final : public FieldVisitor {
 
  private:
   void row(const char* key, const char* type, const std::string& def, const std::string& accepted, const char* doc) {
-    rows_ << "| `" << prefix_ << "." << key << "` | " << type << " | `" << def << "` | " << accepted << " | " << doc
-          << " |\n";
+    // An empty default shows as `''`, the YAML that writes it.
+    rows_ << "| `" << prefix_ << "." << key << "` | " << type << " | `" << (def.empty() ? "''" : def) << "` | " << accepted
+          << " | " << doc << " |\n";
   }
   std::string prefix_;
   std::ostringstream rows_;

@@ -31,23 +31,28 @@ struct IntRange {
 inline IntRange at_least(int64_t lo) { return {lo, std::numeric_limits<int64_t>::max()}; }
 inline IntRange int_range(int64_t lo, int64_t hi) { return {lo, hi}; }
 
-/// Accepted reals: [lo, hi], or (lo, hi] when `open_lo` (positive()). NaN is never accepted.
+/// Accepted reals: [lo, hi], with either end open when `open_lo` / `open_hi` (positive() is
+/// (0, inf]). NaN is never accepted.
 struct RealRange {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool open_lo = false;
+  bool open_hi = false;
   std::string problem(double v) const {
-    const bool ok = (open_lo ? v > lo : v >= lo) && v <= hi;
+    const bool ok = (open_lo ? v > lo : v >= lo) && (open_hi ? v < hi : v <= hi);
     if (ok) return "";
     if (hi == std::numeric_limits<double>::infinity()) return std::string("a number ") + (open_lo ? "> " : ">= ") + fmt(lo);
-    return "a number in " + std::string(open_lo ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]";
+    return "a number in " + interval();
   }
   std::string text() const {
     if (hi == std::numeric_limits<double>::infinity()) {
       if (lo == -std::numeric_limits<double>::infinity()) return "any";
       return std::string(open_lo ? "> " : ">= ") + fmt(lo);
     }
-    return std::string(open_lo ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]";
+    return interval();
+  }
+  std::string interval() const {
+    return std::string(open_lo ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (open_hi ? ")" : "]");
   }
   static std::string fmt(double x) {
     std::ostringstream os;
@@ -58,6 +63,17 @@ struct RealRange {
 inline RealRange positive() { return {0.0, std::numeric_limits<double>::infinity(), true}; }
 inline RealRange non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false}; }
 inline RealRange in_range(double lo, double hi) { return {lo, hi, false}; }
+/// (lo, hi), both ends open.
+inline RealRange open_range(double lo, double hi) { return {lo, hi, true, true}; }
+/// (lo, hi], the lower end open.
+inline RealRange above_up_to(double lo, double hi) { return {lo, hi, true, false}; }
+
+/// Accepted free text: `problem` returns "" or the "expected ..." phrase for a value, and
+/// `accepted` says the same for the docs table.
+struct TextRule {
+  std::string accepted;
+  std::function<std::string(const std::string&)> problem;
+};
 
 /// Walks the fields of a config struct. Every method receives the field by reference: decoders
 /// write it, the others only read it.
@@ -67,6 +83,8 @@ class FieldVisitor {
   virtual void field(const char* key, bool& v, const char* doc) = 0;
   virtual void field(const char* key, int64_t& v, IntRange range, const char* doc) = 0;
   virtual void field(const char* key, double& v, RealRange range, const char* doc) = 0;
+  /// A free string, checked by `rule`.
+  virtual void text(const char* key, std::string& v, const TextRule& rule, const char* doc) = 0;
   /// A string restricted to `choices`.
   virtual void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) = 0;
   /// A list of integers, each in `each`.

@@ -1,6 +1,8 @@
 // ReplayBuffer: validation, episode stream intake, batch assembly, checkpoints (see replay_buffer.h).
 #include "replay/replay_buffer.h"
 
+#include "fields/field_check.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -24,18 +26,11 @@ std::string shape_text(const std::vector<int64_t>& s) {
   return out + "]";
 }
 
-void check_choice(const std::string& key, const std::string& v, std::initializer_list<const char*> choices) {
-  std::string list;
-  for (const char* c : choices) {
-    if (v == c) return;
-    list += (list.empty() ? "" : " or ") + std::string("'") + c + "'";
-  }
-  bad("cfg." + key, list, "'" + v + "'");
-}
-
 SequenceStore::Options store_options(const ReplayConfig& c, const std::vector<int64_t>& shape, int64_t T,
                                      double gamma) {
-  if (c.capacity < 1) bad("cfg.capacity", ">= 1", std::to_string(c.capacity));
+  // The config's own field list (replay_config.cpp) checks every field and its rules, with the
+  // ranges and messages of the YAML reader.
+  fields::check_fields(c, "ReplayBuffer: cfg");
   if (T < 1) bad("sequence_length", ">= 1", std::to_string(T));
   if (shape.empty()) bad("obs_shape", "non-empty", "[]");
   int64_t elems = 1;
@@ -44,18 +39,6 @@ SequenceStore::Options store_options(const ReplayConfig& c, const std::vector<in
     elems *= d;
   }
   if (!(gamma >= 0.0 && gamma <= 1.0)) bad("gamma", "in [0, 1]", std::to_string(gamma));
-  if (c.n_step < 1 || c.n_step > 32767) bad("cfg.n_step", "in [1, 32767]", std::to_string(c.n_step));
-  if (c.n_step > c.capacity)
-    bad("cfg.n_step", "<= capacity (" + std::to_string(c.capacity) + ")", std::to_string(c.n_step));
-  check_choice("sampler", c.sampler, {"prioritized", "uniform"});
-  check_choice("storage", c.storage, {"sequence", "last_state"});
-  check_choice("padding", c.padding, {"repeat", "zero"});
-  check_choice("weight_norm", c.weight_norm, {"batch_max", "global_max"});
-  check_choice("obs_dtype", c.obs_dtype, {"float32", "uint8"});
-  if (!(c.alpha >= 0.0 && c.alpha <= 1.0)) bad("cfg.alpha", "in [0, 1]", std::to_string(c.alpha));
-  if (!(c.beta0 >= 0.0 && c.beta0 <= 1.0)) bad("cfg.beta0", "in [0, 1]", std::to_string(c.beta0));
-  if (!(c.priority_eps > 0.0 && std::isfinite(c.priority_eps)))
-    bad("cfg.priority_eps", "> 0", std::to_string(c.priority_eps));
   SequenceStore::Options o;
   o.capacity = c.capacity;
   o.obs_bytes = elems * (c.obs_dtype == "uint8" ? 1 : 4);

@@ -1,8 +1,11 @@
 #pragma once
-// Configuration of the replay buffer (storage, sampler, ablation modes).
-// YAML decoding: core/config_yaml_replay.cpp (change both together).
+// Configuration of the replay buffer (storage, sampler, ablation modes). The fields are listed
+// once, in visit() (replay_config.cpp): YAML decoding, the docs table and the buffer's constructor
+// check walk that list.
 #include <cstdint>
 #include <string>
+
+#include "fields/field_visitor.h"
 
 namespace mdqn::replay {
 
@@ -31,6 +34,8 @@ struct ReplayConfig {
   /// that only row numbers cross per sample (the host ring stays: checkpoints read it). Costs the
   /// observation memory once more on that device; on the CPU it is the same gather in host memory.
   bool device_storage = false;
+
+  void visit(fields::FieldVisitor& v);
 };
 
 }  // namespace mdqn::replay

@@ -54,10 +54,18 @@ check "config encoders" 0 "$mdqn" config encoders --json
 contains "encoders JSON is scripts/encoder_kinds.json" "$(cat "$root/scripts/encoder_kinds.json")"
 check "config fields" 0 "$mdqn" config fields
 contains "fields table has the Mamba state size" "| \`model.mamba.d_state\` | int | \`32\` | 1..256 |"
-# docs/configuration.md's model table is this output, between its two markers.
-if diff <(sed -n '/<!-- begin: mdqn config fields -->/,/<!-- end: mdqn config fields -->/p' "$root/docs/configuration.md" | sed '1d;$d') \
-        "$tmp/out" >/dev/null; then passed=$((passed + 1)); else
-  failed=$((failed + 1)); echo "FAILED: docs/configuration.md's model table differs from 'mdqn config fields'"; fi
+contains "fields table has the run seed" "| \`run.seed\` | int | \`0\` |"
+# Each section's table in docs/configuration.md is `mdqn config fields SECTION`, between its markers.
+for section in run model replay agent; do
+  if diff <(sed -n "/<!-- begin: mdqn config fields $section -->/,/<!-- end: mdqn config fields $section -->/p" \
+              "$root/docs/configuration.md" | sed '1d;$d') <("$mdqn" config fields "$section") >/dev/null; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1)); echo "FAILED: docs/configuration.md's $section table differs from 'mdqn config fields $section'"
+  fi
+done
+check "config fields of an unknown section" 2 "$mdqn" config fields envs
+contains "unknown section named" "envs"
 check "bad --set" 2 "$mdqn" config check "$root/experiments/configs/highway.yaml" --set agent.gamma=2
 contains "bad --set named" "--set agent.gamma=2: agent.gamma: expected a number in [0, 1], got '2'"
 check "missing file" 2 "$mdqn" config check "$tmp/nope.yaml"

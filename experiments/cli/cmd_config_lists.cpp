@@ -2,14 +2,17 @@
 // the docs and for the plotting scripts (which read scripts/encoder_kinds.json, written by
 // `mdqn config encoders --json`).
 #include <iostream>
+#include <stdexcept>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/agent_config.h"
 #include "experiments/cli/commands.h"
 #include "fields/field_docs.h"
 #include "models/encoders/encoder_kind.h"
 #include "models/model_config.h"
+#include "replay/replay_config.h"
 
 namespace mdqn::experiments {
 // JSON through yaml-cpp: a flow mapping of double-quoted strings is JSON.
@@ -29,18 +32,43 @@ std::string encoder_kinds_json() {
   return std::string(out.c_str()) + "\n";
 }
 
-std::string model_fields_markdown() {
-  models::QNetworkConfig defaults;
-  fields::FieldDocs docs("model");
-  defaults.visit(docs);
+const std::vector<std::string>& field_sections() {
+  static const std::vector<std::string> names = {"run", "model", "replay", "agent"};
+  return names;
+}
+
+std::string fields_markdown(const std::string& section) {
+  fields::FieldDocs docs(section);
+  if (section == "run") {
+    core::RunConfig defaults;
+    defaults.visit(docs);
+  } else if (section == "model") {
+    models::QNetworkConfig defaults;
+    defaults.visit(docs);
+  } else if (section == "replay") {
+    replay::ReplayConfig defaults;
+    defaults.visit(docs);
+  } else if (section == "agent") {
+    core::AgentConfig defaults;
+    defaults.visit(docs);
+  } else {
+    throw std::invalid_argument("unknown section '" + section + "'");
+  }
   return fields::FieldDocs::header() + docs.rows();
 }
 
 void add_config_list_commands(CLI::App& config, int& exit_code) {
-  auto* f = config.add_subcommand("fields", "Print the `model` section's keys as a Markdown table (type, default, "
-                                            "accepted values, meaning), from the same field list the config reader uses");
+  auto* f = config.add_subcommand("fields", "Print a section's keys as a Markdown table (type, default, accepted "
+                                            "values, meaning), from the same field list the config reader uses");
+  static std::string section;
+  f->add_option("section", section, "run, model, replay or agent (default: all four, each under a heading)")
+      ->check(CLI::IsMember(field_sections()));
   f->callback([&exit_code] {
-    std::cout << model_fields_markdown();
+    if (!section.empty()) {
+      std::cout << fields_markdown(section);
+    } else {
+      for (const auto& s : field_sections()) std::cout << (s == "run" ? "" : "\n") << "## " << s << "\n" << fields_markdown(s);
+    }
     exit_code = kExitOk;
   });
   auto* e = config.add_subcommand("encoders", "List the registered encoder kinds (model.encoder values) in table order");

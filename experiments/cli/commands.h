@@ -20,8 +20,10 @@ void add_config_command(CLI::App& app, int& exit_code);
 void add_config_list_commands(CLI::App& config, int& exit_code);
 /// The registered encoder kinds as JSON (`mdqn config encoders --json`, scripts/encoder_kinds.json).
 std::string encoder_kinds_json();
-/// The `model` section's field table in Markdown (`mdqn config fields`).
-std::string model_fields_markdown();
+/// The config sections that list their fields: run, model, replay, agent (`mdqn config fields`).
+const std::vector<std::string>& field_sections();
+/// One section's field table in Markdown (`mdqn config fields SECTION`); throws for other names.
+std::string fields_markdown(const std::string& section);
 void add_rollout_command(CLI::App& app, int& exit_code);
 void add_train_command(CLI::App& app, int& exit_code);
 void add_sweep_command(CLI::App& app, int& exit_code);

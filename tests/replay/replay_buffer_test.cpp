@@ -202,7 +202,7 @@ TEST_CASE("ReplayBuffer: uint8 frame storage keeps bytes and returns uint8 batch
 TEST_CASE("ReplayBuffer: bad input gets errors naming the argument", "[replay][buffer][errors]") {
   ReplayConfig cfg;
   cfg.capacity = 0;
-  CHECK_THROWS_WITH(ReplayBuffer(cfg, {2}, 4, 0.9, 1), Catch::Contains("capacity must be >= 1, got 0"));
+  CHECK_THROWS_WITH(ReplayBuffer(cfg, {2}, 4, 0.9, 1), Catch::Contains("cfg.capacity: expected an integer in [1, ") && Catch::Contains("got 0"));
   cfg.capacity = 10;
   CHECK_THROWS_WITH(ReplayBuffer(cfg, {2}, 0, 0.9, 1), Catch::Contains("sequence_length must be >= 1, got 0"));
   CHECK_THROWS_WITH(ReplayBuffer(cfg, {2, 0}, 4, 0.9, 1), Catch::Contains("obs_shape"));
@@ -213,6 +213,9 @@ TEST_CASE("ReplayBuffer: bad input gets errors naming the argument", "[replay][b
   cfg.sampler = "rank";
   CHECK_THROWS_WITH(ReplayBuffer(cfg, {2}, 4, 0.9, 1), Catch::Contains("cfg.sampler") && Catch::Contains("'rank'"));
   cfg.sampler = "prioritized";
+  cfg.priority_eps = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(ReplayBuffer(cfg, {2}, 4, 0.9, 1), Catch::Contains("cfg.priority_eps: expected a finite number"));
+  cfg.priority_eps = 1e-6;
 
   ReplayBuffer b(cfg, {2}, 4, 0.9, 1);
   CHECK_THROWS_WITH(b.add(0, 1.0, ob(1), false, false), Catch::Contains("begin_episode"));
