@@ -15,6 +15,7 @@ add_library(mdqn_core
   experiment_config.cpp
   checkpoint.cpp
   cuda_graph.cpp
+  episode_loop.cpp
   evaluation.cpp
   file_tree.cpp
   flat_optimizer.cpp

@@ -3,7 +3,7 @@
 #include <limits>
 #include <memory>
 
-#include "core/sequence_window.h"
+#include "core/episode_loop.h"
 #include "envs/registry.h"
 
 namespace mdqn::core {
@@ -17,31 +17,24 @@ uint64_t episode_seed(uint64_t seed, uint64_t stream, uint64_t k) {
 
 namespace {
 
-int64_t numel_of(const std::vector<int64_t>& shape) {
-  int64_t n = 1;
-  for (int64_t d : shape) n *= d;
-  return n;
-}
-
 // One member's evaluation episodes, stepped by the caller.
 struct EvalEpisodes {
   std::unique_ptr<envs::Env> env;
-  std::unique_ptr<SequenceWindow> window;
+  EpisodeLoop loop;
   uint64_t seed = 0;
   int64_t done = 0;  // finished episodes
+  // Every step's reward in order over all episodes: summing per-episode returns would round differently.
   double total = 0;
 
-  EvalEpisodes(const ExperimentConfig& cfg) : env(envs::make(cfg.env.id, cfg.env.options)) {
-    window = std::make_unique<SequenceWindow>(numel_of(env->observation_shape()), cfg.agent.sequence_length,
-                                              cfg.replay.padding == "zero");
-    seed = static_cast<uint64_t>(cfg.run.seed);
-    window->reset(env->reset(episode_seed(seed, kEvalStream, 0)));
+  explicit EvalEpisodes(const ExperimentConfig& cfg)
+      : env(envs::make(cfg.env.id, cfg.env.options)),
+        loop(*env, cfg.agent.sequence_length, cfg.replay.padding == "zero"),
+        seed(static_cast<uint64_t>(cfg.run.seed)) {
+    loop.begin(episode_seed(seed, kEvalStream, 0));
   }
   void step(int64_t action, int64_t episodes) {
-    const envs::StepResult r = env->step(action);
-    total += r.reward;
-    if (!r.terminated && !r.truncated) return window->push(r.observation);
-    if (++done < episodes) window->reset(env->reset(episode_seed(seed, kEvalStream, static_cast<uint64_t>(done))));
+    total += loop.step(action).reward;
+    if (!loop.running() && ++done < episodes) loop.begin(episode_seed(seed, kEvalStream, static_cast<uint64_t>(done)));
   }
 };
 
@@ -56,7 +49,7 @@ std::vector<double> evaluate_population(const std::vector<const ExperimentConfig
   std::vector<std::unique_ptr<EvalEpisodes>> runs;
   for (const ExperimentConfig* c : configs) runs.push_back(std::make_unique<EvalEpisodes>(*c));
   std::vector<const std::vector<float>*> windows;
-  for (const auto& r : runs) windows.push_back(&r->window->data());
+  for (const auto& r : runs) windows.push_back(&r->loop.window());
   for (;;) {
     bool running = false;
     for (const auto& r : runs) running = running || r->done < episodes;
@@ -86,13 +79,12 @@ double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t epis
   return evaluate_population({&c}, actor, net, episodes)[0];
 }
 
-double evaluate_policy(const ExperimentConfig& cfg, const std::function<int64_t(const std::vector<float>&)>& policy,
-                       int64_t episodes, uint64_t seed) {
+double evaluate_policy(const ExperimentConfig& cfg, const ActionChooser& policy, int64_t episodes, uint64_t seed) {
   if (episodes <= 0) return std::numeric_limits<double>::quiet_NaN();
   ExperimentConfig c = cfg;
   c.run.seed = static_cast<int64_t>(seed);
   EvalEpisodes run(c);
-  while (run.done < episodes) run.step(policy(run.window->data()), episodes);
+  while (run.done < episodes) run.step(policy(run.loop.window()), episodes);
   return run.total / static_cast<double>(episodes);
 }
 

@@ -3,12 +3,12 @@
 // the training episodes'. A population's members are evaluated together: each on its own envs and
 // seeds, all members' greedy actions from one batched forward per step.
 #include <cstdint>
-#include <functional>
 #include <vector>
 
 #include <torch/torch.h>
 
 #include "core/agent_config.h"
+#include "core/episode_loop.h"
 #include "core/greedy_actor.h"
 #include "core/worker_pool.h"
 #include "models/q_network.h"
@@ -32,7 +32,6 @@ double evaluate(const ExperimentConfig& cfg, models::QNetwork& net, int64_t epis
                 const torch::Device& device);
 
 /// Same with any policy of the sequence window (T * obs floats, oldest first) -> action.
-double evaluate_policy(const ExperimentConfig& cfg, const std::function<int64_t(const std::vector<float>&)>& policy,
-                       int64_t episodes, uint64_t seed);
+double evaluate_policy(const ExperimentConfig& cfg, const ActionChooser& policy, int64_t episodes, uint64_t seed);
 
 }  // namespace mdqn::core

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/sequence_window.h"
+#include "core/episode_loop.h"
 #include "envs/registry.h"
 #include "experiments/eval/video_writer.h"
 #include "experiments/tables/json_value.h"
@@ -104,37 +104,26 @@ PolicyEvalResult run_policy_eval(const PolicyEvalOptions& o) {
   torch::jit::Module policy = torch::jit::load(o.policy_path, torch::kCPU);
   policy.eval();
   torch::NoGradGuard no_grad;
-  int64_t obs_size = 1;
-  for (int64_t d : m.obs_shape) obs_size *= d;
   std::vector<int64_t> input_shape = {1, m.sequence_length};
   input_shape.insert(input_shape.end(), m.obs_shape.begin(), m.obs_shape.end());
-  core::SequenceWindow window(obs_size, m.sequence_length);
+  core::EpisodeObserver record_video;
+  if (video) {
+    record_video.after_reset = [&](const envs::Env& e) { video->write(render(e, r.video_width, r.video_height)); };
+    record_video.after_step = [&](const envs::Env& e, const envs::StepResult&) {
+      video->write(render(e, r.video_width, r.video_height));
+    };
+  }
+  core::EpisodeLoop loop(*env, m.sequence_length, /*zero_pad=*/false, record_video);
+  const core::ActionChooser greedy = [&](const std::vector<float>& window) {
+    const torch::Tensor obs = torch::from_blob(const_cast<float*>(window.data()), input_shape, torch::kFloat32);
+    return policy.forward({obs}).toTensor().argmax(1).item<int64_t>();
+  };
   std::vector<double> returns, lengths;
   const auto t0 = std::chrono::steady_clock::now();
   for (int64_t k = 0; k < o.episodes; ++k) {
-    EpisodeRecord e;
-    e.episode = k;
-    e.seed = o.seed + static_cast<uint64_t>(k);
-    window.reset(env->reset(e.seed));
-    if (video) video->write(render(*env, r.video_width, r.video_height));
-    for (;;) {
-      const torch::Tensor obs =
-          torch::from_blob(const_cast<float*>(window.data().data()), input_shape, torch::kFloat32);
-      const int64_t action = policy.forward({obs}).toTensor().argmax(1).item<int64_t>();
-      const envs::StepResult s = env->step(action);
-      e.episode_return += s.reward;
-      ++e.length;
-      if (video) video->write(render(*env, r.video_width, r.video_height));
-      if (s.terminated || s.truncated) {
-        e.terminated = s.terminated;
-        e.truncated = s.truncated;
-        break;
-      }
-      window.push(s.observation);
-    }
-    returns.push_back(e.episode_return);
-    lengths.push_back(static_cast<double>(e.length));
-    r.episodes.push_back(e);
+    r.episodes.push_back(core::run_episode(loop, o.seed + static_cast<uint64_t>(k), greedy));
+    returns.push_back(r.episodes.back().episode_return);
+    lengths.push_back(static_cast<double>(r.episodes.back().length));
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (video) {

@@ -37,25 +37,13 @@ RolloutResult run_rollout(const RolloutOptions& o) {
   RolloutResult r;
   std::vector<double> returns, lengths;
   const auto t0 = std::chrono::steady_clock::now();
+  // A window of one observation: a scripted policy acts on the env's last observation.
+  core::EpisodeLoop loop(*env, /*sequence_length=*/1);
+  const core::ActionChooser choose = [&policy](const std::vector<float>& obs) { return policy->act(obs); };
   for (int64_t k = 0; k < o.episodes; ++k) {
-    EpisodeRecord e;
-    e.episode = k;
-    e.seed = o.seed + static_cast<uint64_t>(k);
-    std::vector<float> obs = env->reset(e.seed);
-    while (true) {
-      envs::StepResult s = env->step(policy->act(obs));
-      e.episode_return += s.reward;
-      ++e.length;
-      obs = std::move(s.observation);
-      if (s.terminated || s.truncated) {
-        e.terminated = s.terminated;
-        e.truncated = s.truncated;
-        break;
-      }
-    }
-    returns.push_back(e.episode_return);
-    lengths.push_back(static_cast<double>(e.length));
-    r.episodes.push_back(e);
+    r.episodes.push_back(core::run_episode(loop, o.seed + static_cast<uint64_t>(k), choose));
+    returns.push_back(r.episodes.back().episode_return);
+    lengths.push_back(static_cast<double>(r.episodes.back().length));
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.returns = series_stats(returns);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/episode_loop.h"
 #include "envs/env.h"
 
 namespace mdqn::experiments {
@@ -17,15 +18,8 @@ struct RolloutOptions {
   uint64_t seed = 0;               ///< episode k resets with seed + k; the random policy uses seed
 };
 
-/// One finished episode.
-struct EpisodeRecord {
-  int64_t episode = 0;
-  uint64_t seed = 0;
-  double episode_return = 0.0;
-  int64_t length = 0;  ///< agent steps
-  bool terminated = false;
-  bool truncated = false;
-};
+/// One finished episode (episode k of a run resets with seed + k).
+using EpisodeRecord = core::EpisodeRecord;
 
 /// Mean, sample std (n-1; 0 for n = 1), min and max.
 struct SeriesStats {
