@@ -28,6 +28,7 @@ add_library(mdqn_core
   progress.cpp
   run_files.cpp
   run_labels.cpp
+  run_lock.cpp
   score_metrics.cpp
   sequence_window.cpp
   tensorboard_log.cpp

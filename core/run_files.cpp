@@ -1,12 +1,15 @@
 #include "core/run_files.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -66,11 +69,43 @@ const char* MetricsCsv::header() {
   return "step,episode,episode_return,smoothed_return,episode_length,td_loss,smoothed_td_loss,epsilon,beta,sps";
 }
 
-MetricsCsv::MetricsCsv(std::string path, double flush_seconds) : path_(std::move(path)), flush_seconds_(flush_seconds) {
-  if (!fs::exists(path_) || fs::file_size(path_) == 0) {
-    std::ofstream f(path_, std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + path_);
-    f << header() << "\n";
+MetricsCsv::MetricsCsv(std::string path, double flush_seconds, Start start)
+    : path_(std::move(path)), flush_seconds_(flush_seconds) {
+  const int flags = O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | (start == Start::kFresh ? O_TRUNC : 0);
+  fd_ = ::open(path_.c_str(), flags, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || st.st_size == 0) {
+    try {
+      write_all(std::string(header()) + "\n");
+    } catch (...) {
+      ::close(fd_);
+      throw;
+    }
+    return;
+  }
+  std::ifstream in(path_);
+  std::string first;
+  std::getline(in, first);
+  if (first != header()) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(path_ + ":1: expected the header " + header() + ", got '" + first +
+                             "' (rows of another writer?); pass --fresh to start the run over");
+  }
+}
+
+MetricsCsv::~MetricsCsv() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void MetricsCsv::write_all(const std::string& text) {
+  size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + off, text.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw std::runtime_error("cannot append to " + path_ + ": " + std::strerror(errno));
+    off += static_cast<size_t>(n);
   }
 }
 
@@ -89,9 +124,7 @@ void MetricsCsv::append(const EpisodeRow& r) {
 
 void MetricsCsv::flush() {
   if (pending_.empty()) return;
-  std::ofstream f(path_, std::ios::app);
-  if (!f) throw std::runtime_error("cannot append to " + path_);
-  f << pending_;
+  write_all(pending_);
   pending_.clear();
   last_flush_ = std::chrono::steady_clock::now();
 }
@@ -99,20 +132,25 @@ void MetricsCsv::flush() {
 void MetricsCsv::truncate_after(const std::string& path, int64_t step) {
   std::ifstream in(path);
   if (!in) return;
-  std::string line, kept;
-  bool header_seen = false;
+  std::string line, kept = std::string(header()) + "\n";
+  bool first = true;
+  bool have_prev = false;
+  long long prev = 0;
   while (std::getline(in, line)) {
-    if (!header_seen) {
-      kept += line + "\n";
-      header_seen = true;
+    if (first && line == header()) {
+      first = false;
       continue;
     }
+    first = false;
     if (line.empty()) continue;
-    // A torn last line (killed mid-write) fails to parse and is dropped with the rest.
+    // A torn last line (killed mid-write) fails to parse and is dropped with the rest, and so is a
+    // row that does not follow the one before it.
     char* end = nullptr;
     const long long s = std::strtoll(line.c_str(), &end, 10);
-    if (end == line.c_str() || *end != ',' || s > step) break;
+    if (end == line.c_str() || *end != ',' || s > step || (have_prev && s <= prev)) break;
     kept += line + "\n";
+    prev = s;
+    have_prev = true;
   }
   in.close();
   write_file_atomic(path, kept);

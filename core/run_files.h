@@ -41,18 +41,35 @@ struct EpisodeRow {
 /// buffered and written once `flush_seconds` have passed since the last write (or at 64 KiB), so a
 /// run that is killed keeps its curve up to then; a resume drops the rows past its checkpoint
 /// (truncate_after).
+///
+/// The file is opened once, by the constructor, and every row goes to that open file (O_APPEND),
+/// never to whatever file has the path by then: a writer whose file was removed or replaced (the
+/// fresh start of another process) writes into its own unlinked file, not the new one.
 class MetricsCsv {
  public:
+  enum class Start {
+    kContinue,  ///< keep the file's rows (a resume after truncate_after); header if missing or empty
+    kFresh,     ///< a new run: the file is truncated to the header, whatever it held
+  };
   static const char* header();
-  explicit MetricsCsv(std::string path, double flush_seconds = 10.0);
+  /// Throws std::runtime_error naming `path` when it cannot be opened, or when kContinue finds a
+  /// file whose first line is not header() (its rows would be read under the wrong columns).
+  explicit MetricsCsv(std::string path, double flush_seconds = 10.0, Start start = Start::kContinue);
+  ~MetricsCsv();
+  MetricsCsv(const MetricsCsv&) = delete;
+  MetricsCsv& operator=(const MetricsCsv&) = delete;
   void append(const EpisodeRow& row);
   void flush();
-  /// Keeps only the header and rows with step <= `step` (used on resume from a checkpoint).
+  /// Keeps only the header and the rows with step <= `step`, each after the previous row's step
+  /// (used on resume from a checkpoint). The result always starts with header(): a first line that
+  /// is not the header is treated as a row. A missing file is left missing.
   static void truncate_after(const std::string& path, int64_t step);
 
  private:
+  void write_all(const std::string& text);
   std::string path_;
   double flush_seconds_;
+  int fd_ = -1;
   std::string pending_;
   std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };

@@ -19,6 +19,7 @@
 #include "core/population_config.h"
 #include "core/progress.h"
 #include "core/run_labels.h"
+#include "core/run_lock.h"
 #include "core/schedules.h"
 #include "core/score_metrics.h"
 #include "core/sequence_window.h"
@@ -181,14 +182,11 @@ std::string non_finite_message(const Member& m, const UpdateStats& u) {
          "/checkpoint; try a smaller agent.lr or a grad_clip > 0";
 }
 
-}  // namespace
-
-std::vector<PopulationResult> train_population(const std::vector<PopulationRun>& runs, const PopulationOptions& options) {
-  if (runs.empty()) throw std::invalid_argument("train_population: no runs");
+// train_population of runs whose directories this process has locked (RunDirLock).
+std::vector<PopulationResult> train_locked(const std::vector<PopulationRun>& runs, const PopulationOptions& options) {
   std::vector<PopulationResult> results(runs.size());
   std::vector<size_t> todo;  // indices into runs of the members that train
   for (size_t i = 0; i < runs.size(); ++i) {
-    fs::create_directories(runs[i].dir);
     if (fs::exists(fs::path(runs[i].dir) / "summary.json")) {
       log::info("trainer", runs[i].dir + " is complete (summary.json exists); skipping");
       remove_checkpoints(runs[i].dir);
@@ -218,7 +216,7 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
         log::info("trainer", std::to_string(sub.size()) + " run(s) resume from " +
                                  (step < 0 ? std::string("the start") : "step " + std::to_string(step)) +
                                  " as a population of their own");
-        const std::vector<PopulationResult> r = train_population(sub, options);
+        const std::vector<PopulationResult> r = train_locked(sub, options);
         for (size_t k = 0; k < part.size(); ++k) results[part[k]] = r[k];
       }
       return results;
@@ -287,11 +285,12 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
       mb.resume_episode(saved_window);
       mb.log->info("trainer", "resuming " + mb.dir + " at step " + std::to_string(mb.st.step));
       MetricsCsv::truncate_after(metrics_path.string(), mb.st.step);
+      mb.metrics = std::make_unique<MetricsCsv>(metrics_path.string(), 10.0, MetricsCsv::Start::kContinue);
     } else {
-      fs::remove(metrics_path);
+      // Truncated by the open itself, not removed and recreated: nothing can come between.
+      mb.metrics = std::make_unique<MetricsCsv>(metrics_path.string(), 10.0, MetricsCsv::Start::kFresh);
       mb.start_episode();
     }
-    mb.metrics = std::make_unique<MetricsCsv>(metrics_path.string());
     // Opened (and its header written) now: a folder that takes no event file stops the run here,
     // before the first step. A resumed run starts a new file; the earlier ones are never read.
     if (mb.cfg->run.tensorboard)
@@ -504,6 +503,21 @@ std::vector<PopulationResult> train_population(const std::vector<PopulationRun>&
                                 std::to_string(final_returns[m]));
   }
   return results;
+}
+
+}  // namespace
+
+std::vector<PopulationResult> train_population(const std::vector<PopulationRun>& runs, const PopulationOptions& options) {
+  if (runs.empty()) throw std::invalid_argument("train_population: no runs");
+  // Every run directory is locked before anything in it is read or written, and stays locked until
+  // its last file is written: a second process (a sweep rerun while a `mdqn train` of the killed one
+  // still runs) stops here with an error naming the directory.
+  std::vector<std::unique_ptr<RunDirLock>> locks;
+  for (const PopulationRun& run : runs) {
+    fs::create_directories(run.dir);
+    locks.push_back(std::make_unique<RunDirLock>(run.dir));
+  }
+  return train_locked(runs, options);
 }
 
 RunSummary train(const ExperimentConfig& cfg, const std::string& run_dir, const TrainOptions& options) {

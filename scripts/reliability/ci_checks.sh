@@ -6,13 +6,14 @@
 #  1. config_fuzz.py against BUILD_DIR/mdqn: every generated malformed config exits 2 cleanly
 #  2. determinism.py: identical results across processes and --jobs 1/2, seeds differ
 #  3. soak.py --kills 5: kill-and-resume of a small sweep equals the uninterrupted sweep
+#  3b. restart_check.py: a sweep stopped with SIGTERM and rerun, and a second writer of a run directory
 #  4. sanitize.sh: ASan+UBSan build (clang, build-asan/) and its unit tests
 #  5. config_fuzz.py --every 4 against the ASan mdqn (a quarter of the cases, for time)
 #  6. fuzz.sh: 60 s of libFuzzer per harness (config YAML, summary.json)
 #  7. scan_racecheck.sh: ThreadSanitizer over the CUDA chunked forward run on host threads
 # MDQN_SANITIZE_CHECKS=0 skips 4-7 (says so); nothing else is skippable.
 set -euo pipefail
-case "${1:-}" in -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+case "${1:-}" in -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="$(cd "${1:-$root/build}" && pwd)"
 asan="${MDQN_ASAN_BUILD_DIR:-$root/build-asan}"
@@ -30,6 +31,7 @@ step() {
 step "config fuzzing (normal build)" "$py" "$here/config_fuzz.py" "$build/mdqn"
 step "determinism" "$py" "$here/determinism.py" "$build/mdqn"
 step "kill-and-resume soak (5 kills)" "$py" "$here/soak.py" "$build/mdqn" --kills 5
+step "SIGTERM of a sweep, rerun, second writer" "$py" "$here/restart_check.py" "$build/mdqn"
 if [[ "${MDQN_SANITIZE_CHECKS:-1}" == 0 ]]; then
   echo "-- reliability: SKIPPED the sanitizer build, its tests, libFuzzer and the racecheck (MDQN_SANITIZE_CHECKS=0)"
 else

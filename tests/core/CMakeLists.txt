@@ -7,6 +7,7 @@ mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
   progress_test.cpp
   run_files_test.cpp
   run_labels_test.cpp
+  run_restart_test.cpp
   score_metrics_test.cpp
   sequence_window_test.cpp
   tensorboard_test.cpp
