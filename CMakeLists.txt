@@ -31,9 +31,11 @@ include(Dependencies)
 include(Warnings)
 include(CudaOps)
 
-# Dependencies point down only: envs, replay, models <- core <- experiments (and its bench/).
+# Dependencies point down only: fields <- config <- envs, replay, models <- core <- experiments (and
+# its bench/).
 add_subdirectory(util)
 add_subdirectory(fields)
+add_subdirectory(config)
 add_subdirectory(envs)
 add_subdirectory(replay)
 add_subdirectory(models)

@@ -1,15 +1,9 @@
-# mdqn_core: config loading (yaml-cpp), logging (spdlog), progress; later the agent and trainer.
+# mdqn_core: experiment config decoding (mdqn::config), logging (spdlog), progress, agent, trainer.
 # TensorBoard event files (protobuf) are a library of their own without LibTorch: core/tensorboard.
 add_subdirectory(tensorboard)
 add_library(mdqn_core
   agent_config.cpp
   allocator.cpp
-  config_error.cpp
-  config_layers.cpp
-  config_reader.cpp
-  config_text.cpp
-  yaml_document.cpp
-  config_fields.cpp
   config_yaml_models.cpp
   config_yaml_replay.cpp
   experiment_config.cpp
@@ -37,11 +31,12 @@ add_library(mdqn_core
 )
 add_library(mdqn::core ALIAS mdqn_core)
 target_include_directories(mdqn_core PUBLIC ${PROJECT_SOURCE_DIR})
-# yaml-cpp is PUBLIC: core/config_reader.h exposes YAML::Node in ConfigLayer. spdlog is PRIVATE and
-# linked before torch so Debian's fmt headers win over the fmt bundled in PyTorch 2.x.
+# mdqn::config (and its yaml-cpp) is PUBLIC: core/experiment_config.h declares decoders over
+# config::ConfigReader. spdlog is PRIVATE and linked before torch so Debian's fmt headers win over
+# the fmt bundled in PyTorch 2.x.
 target_link_libraries(mdqn_core
   PRIVATE spdlog::spdlog mdqn::tb mdqn::util
-  PUBLIC yaml-cpp::yaml-cpp mdqn::envs mdqn::replay mdqn::models)
+  PUBLIC mdqn::config mdqn::envs mdqn::replay mdqn::models)
 # CUDA graphs of the update step (run.cuda_graph) need only a LibTorch with CUDA, not nvcc.
 if(TARGET torch_cuda)
   target_compile_definitions(mdqn_core PRIVATE MDQN_HAS_CUDA_GRAPHS)

@@ -1,10 +1,19 @@
 #include "core/experiment_config.h"
 
-#include "core/config_fields.h"
+#include "config/config_fields.h"
 
 #include "envs/registry.h"
 
 namespace mdqn::core {
+
+using config::ConfigError;
+using config::ConfigIssue;
+using config::ConfigLayer;
+using config::ConfigReader;
+using config::decode_fields;
+using config::emit_fields;
+using config::load_config_layers;
+using config::parse_override;
 
 void decode(ConfigReader& r, AgentConfig& c) { decode_fields(r, c); }
 

@@ -14,7 +14,7 @@ function(mdqn_add_test_binary name lib)
 endfunction()
 
 # Each library's tests live in tests/<lib>/ (mirroring the source tree).
-foreach(lib util core models replay envs experiments)
+foreach(lib util config core models replay envs experiments)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
     add_subdirectory(${lib})
   endif()

@@ -2,7 +2,7 @@
 #include <string>
 
 #include "envs/atari/atari_env.h"
-#include "envs/env_options.h"
+#include "envs/option_layer.h"
 
 namespace mdqn::envs {
 
@@ -28,19 +28,19 @@ AtariOptions parse_atari_options(const std::string& id, const EnvOptions& option
     o.ale.rom_path = it->second;
     rest.erase(it);
   }
-  OptionReader r(id, rest);
-  r.read("frameskip", o.frameskip, 1, 1000);
-  r.read("repeat_action_probability", o.ale.repeat_action_probability, 0.0, 1.0);
-  r.read("max_num_frames_per_episode", o.ale.max_num_frames_per_episode, 0, int64_t{1} << 31);
+  config::ConfigReader r({options_layer(id, rest)});
+  r.read("frameskip", o.frameskip, config::int_range(1, 1000));
+  r.read("repeat_action_probability", o.ale.repeat_action_probability, config::in_range(0.0, 1.0));
+  r.read("max_num_frames_per_episode", o.ale.max_num_frames_per_episode, config::int_range(0, int64_t{1} << 31));
   r.read("full_action_space", o.ale.full_action_space);
   r.read("grayscale_obs", o.preprocess.grayscale);
-  r.read("screen_size", o.preprocess.screen_size, 0, 1024);
+  r.read("screen_size", o.preprocess.screen_size, config::int_range(0, 1024));
   r.read("max_pool_frames", o.max_pool_frames);
-  r.read("noop_max", o.noop_max, 0, 100000);
+  r.read("noop_max", o.noop_max, config::int_range(0, 100000));
   r.read("fire_reset", o.fire_reset);
   r.read("clip_reward", o.clip_reward);
   r.read("terminal_on_life_loss", o.terminal_on_life_loss);
-  r.finish();
+  finish_options(id, rest, r);
   return o;
 }
 

@@ -6,7 +6,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "envs/env_options.h"
+#include "envs/option_layer.h"
 
 namespace mdqn::envs {
 
@@ -14,13 +14,13 @@ using namespace cartpole;
 
 CartPoleOptions parse_cartpole_options(const EnvOptions& options) {
   CartPoleOptions o;
-  OptionReader r("CartPole-v1", options);
+  config::ConfigReader r({options_layer("CartPole-v1", options)});
   r.read("masked_velocity", o.masked_velocity);
   r.read("sutton_barto_reward", o.sutton_barto_reward);
-  r.read("max_episode_steps", o.max_episode_steps, 1, int64_t{1} << 40);
-  r.read("reset_low", o.reset_low, -1e6, 1e6);
-  r.read("reset_high", o.reset_high, -1e6, 1e6);
-  r.finish();
+  r.read("max_episode_steps", o.max_episode_steps, config::int_range(1, int64_t{1} << 40));
+  r.read("reset_low", o.reset_low, config::in_range(-1e6, 1e6));
+  r.read("reset_high", o.reset_high, config::in_range(-1e6, 1e6));
+  finish_options("CartPole-v1", options, r);
   return o;
 }
 

@@ -6,8 +6,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "envs/env_options.h"
 #include "envs/lunar_lander/lunar_heuristic.h"
+#include "envs/option_layer.h"
 
 namespace mdqn::envs {
 
@@ -19,18 +19,18 @@ b2Vec2 vec(double x, double y) { return b2Vec2(static_cast<float>(x), static_cas
 
 LunarLanderOptions parse_lunar_lander_options(const EnvOptions& options) {
   LunarLanderOptions o;
-  OptionReader r("LunarLander-v3", options);
-  r.read("gravity", o.gravity, -12.0, 0.0);
+  config::ConfigReader r({options_layer("LunarLander-v3", options)});
+  r.read("gravity", o.gravity, config::in_range(-12.0, 0.0));
   r.read("enable_wind", o.enable_wind);
-  r.read("wind_power", o.wind_power, 0.0, 1e6);
-  r.read("turbulence_power", o.turbulence_power, 0.0, 1e6);
-  r.read("max_episode_steps", o.max_episode_steps, 1, int64_t{1} << 40);
-  r.finish();
+  r.read("wind_power", o.wind_power, config::in_range(0.0, 1e6));
+  r.read("turbulence_power", o.turbulence_power, config::in_range(0.0, 1e6));
+  r.read("max_episode_steps", o.max_episode_steps, config::int_range(1, int64_t{1} << 40));
+  finish_options("LunarLander-v3", options, r);
   return o;
 }
 
 LunarLander::LunarLander(LunarLanderOptions options) : options_(options) {
-  // Upstream asserts -12 < gravity < 0 (open interval); OptionReader ranges are closed.
+  // Upstream asserts -12 < gravity < 0 (open interval); config::in_range is closed.
   if (!(options_.gravity > -12.0 && options_.gravity < 0.0))
     throw EnvOptionError("LunarLander-v3", {{"gravity", "expected a number in (-12, 0), got " +
                                                             std::to_string(options_.gravity)}});

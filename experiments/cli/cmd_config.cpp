@@ -19,7 +19,7 @@ void add_config_command(CLI::App& app, int& exit_code) {
   check->add_flag("--print", print, "print the fully resolved config as YAML");
   check->callback([&exit_code] {
     // A sweep file (top-level `sweep:`) is checked by planning it: every run's config is validated.
-    const auto layers = core::load_config_layers(file);
+    const auto layers = config::load_config_layers(file);
     if (layers.back().node["sweep"]) {
       const SweepSpec spec = load_sweep(file, overrides);
       const auto runs = plan_sweep(spec);

@@ -1,7 +1,7 @@
 #include <iostream>
 
+#include "config/config_error.h"
 #include "core/allocator.h"
-#include "core/config_error.h"
 #include "core/logging.h"
 #include "experiments/cli/commands.h"
 
@@ -42,7 +42,7 @@ int run_cli(int argc, char** argv, const std::vector<AddCommand>& more) {
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitBadInput;
-  } catch (const core::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     std::cerr << e.what() << "\n";
     std::cerr << e.issues().size() << (e.issues().size() == 1 ? " problem" : " problems") << " found\n";
     return kExitBadInput;

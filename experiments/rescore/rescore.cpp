@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/config_error.h"
+#include "config/config_error.h"
 #include "core/experiment_config.h"
 #include "core/file_tree.h"
 #include "experiments/tables/json_value.h"

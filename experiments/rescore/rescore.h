@@ -35,7 +35,7 @@ struct RescorePlan {
 /// std::invalid_argument naming the file (and line) for a path that is neither, a finished run without
 /// metrics.csv or config.yaml, a malformed metrics.csv row or summary.json, a config.yaml whose
 /// run.total_steps differs from the summary's steps or is below a row's step. A config.yaml that does
-/// not load throws its core::ConfigError.
+/// not load throws its config::ConfigError.
 RescorePlan plan_rescore(const std::vector<std::string>& paths);
 
 /// Writes the summary.json of every run of `plan` that is not "unchanged" (core::write_file_atomic).

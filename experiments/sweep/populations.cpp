@@ -6,8 +6,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "config/config_reader.h"
 #include "core/checkpoint.h"
-#include "core/config_reader.h"
 #include "core/experiment_config.h"
 #include "core/population_config.h"
 
@@ -37,7 +37,7 @@ std::vector<std::vector<size_t>> group_populations(const SweepPlan& plan, const 
   for (size_t i : todo) {
     const PlanRun& run = plan.runs[i];
     const core::ExperimentConfig cfg =
-        core::decode_experiment({core::ConfigLayer{run.name + " (plan)", YAML::Load(run.config_yaml)}});
+        core::decode_experiment({config::ConfigLayer{run.name + " (plan)", YAML::Load(run.config_yaml)}});
     // An unreadable checkpoint state puts its run in a population of its own, whose `mdqn train`
     // then reports the damaged file; the other runs are not held up by it.
     std::string step;

@@ -5,7 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "core/config_reader.h"
+#include "config/config_reader.h"
 #include "core/experiment_config.h"
 #include "core/run_labels.h"
 #include "envs/registry.h"
@@ -50,8 +50,8 @@ void place_run(const SweepSpec& spec, PlannedRun& run, const std::string& model,
 SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& extra_overrides) {
   SweepSpec s;
   s.file = file;
-  core::ConfigReader root(core::load_config_layers(file));
-  core::ConfigReader r = root.child("sweep");
+  config::ConfigReader root(config::load_config_layers(file));
+  config::ConfigReader r = root.child("sweep");
   if (!root.has("sweep")) r.add_issue("sweep", "expected a `sweep:` mapping (name, base, models, clips, seeds...)");
   auto non_empty = [](const std::string& v) { return v.empty() ? std::string("a non-empty string") : std::string(); };
   r.read("name", s.name, [](const std::string& v) {
@@ -68,9 +68,9 @@ SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& ex
   for (const auto& b : s.baselines)
     if (b != "random" && b != "constant") r.add_issue("baselines", "expected baselines from {random, constant}, got '" + b + "'");
   {
-    core::ConfigReader ref = r.child("reference");
+    config::ConfigReader ref = r.child("reference");
     ref.read("model", s.reference_model);
-    ref.read("clip", s.reference_clip, core::non_negative());
+    ref.read("clip", s.reference_clip, config::non_negative());
     ref.read_choice("variant", s.reference_variant, core::variant_names());
     ref.finish();
   }
@@ -98,9 +98,9 @@ SweepSpec load_sweep(const std::string& file, const std::vector<std::string>& ex
 }
 
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
-  const std::vector<core::ConfigLayer> base = core::load_config_layers(spec.base);
+  const std::vector<config::ConfigLayer> base = config::load_config_layers(spec.base);
   std::vector<PlannedRun> runs;
-  std::vector<core::ConfigIssue> issues;
+  std::vector<config::ConfigIssue> issues;
   for (const auto& model : spec.models)
     for (const auto& variant : spec.variants)
       for (double clip : spec.clips)
@@ -112,11 +112,11 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
           run.overrides.push_back("run.variant=" + variant);
           run.overrides.push_back("agent.grad_clip=" + clip_text(clip));
           run.overrides.push_back("run.seed=" + std::to_string(seed));
-          std::vector<core::ConfigLayer> layers = base;
-          for (const auto& o : run.overrides) layers.push_back(core::parse_override(o));
+          std::vector<config::ConfigLayer> layers = base;
+          for (const auto& o : run.overrides) layers.push_back(config::parse_override(o));
           try {
             run.config = core::decode_experiment(layers);
-          } catch (const core::ConfigError& e) {
+          } catch (const config::ConfigError& e) {
             issues.insert(issues.end(), e.issues().begin(), e.issues().end());
             continue;
           }
@@ -140,13 +140,13 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
       run.overrides.push_back("run.baseline_policy=" + policy);
       run.overrides.push_back("run.seed=" + std::to_string(seed));
       run.overrides.push_back("run.checkpoint_every=0");
-      std::vector<core::ConfigLayer> layers = base;
-      for (const auto& o : run.overrides) layers.push_back(core::parse_override(o));
+      std::vector<config::ConfigLayer> layers = base;
+      for (const auto& o : run.overrides) layers.push_back(config::parse_override(o));
       run.config = core::decode_experiment(layers);
       place_run(spec, run, policy, core::kFullVariant, "0", seed);
       runs.push_back(std::move(run));
     }
-  if (!issues.empty()) throw core::ConfigError(issues);
+  if (!issues.empty()) throw config::ConfigError(issues);
   return runs;
 }
 

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "core/yaml_node_info.h"
+#include "config/yaml_node_info.h"
 
 namespace mdqn::experiments {
 
@@ -73,7 +73,7 @@ std::optional<ReferenceSpec> read_sweep_reference(const std::string& sweep_yaml_
   } else {
     return std::nullopt;
   }
-  const std::string where = sweep_yaml_path + ":" + std::to_string(core::yaml_line_of(ref)) + ": reference";
+  const std::string where = sweep_yaml_path + ":" + std::to_string(config::yaml_line_of(ref)) + ": reference";
   try {
     if (ref.IsScalar()) return parse_reference(ref.as<std::string>());
     if (!ref.IsMap()) throw std::invalid_argument("expected a string MODEL:CLIP[:VARIANT] or a map {model, clip, variant}");

@@ -1,5 +1,4 @@
 mdqn_add_test_binary(mdqn_core_tests mdqn::core SOURCES
-  config_reader_test.cpp
   episode_loop_test.cpp
   experiment_config_test.cpp
   file_tree_test.cpp

@@ -5,7 +5,7 @@
 #include "models/encoders/encoder_kind.h"
 #include "tests/support/temp_dir.h"
 
-using mdqn::core::ConfigError;
+using mdqn::config::ConfigError;
 using mdqn::core::load_experiment;
 
 namespace {
@@ -64,7 +64,7 @@ TEST_CASE("Experiment config: env ids and options are checked by the env", "[cor
   const auto f = dir.write("e.yaml", "env:\n  id: NoSuchEnv-v0\n");
   CHECK_THAT(error_of(f), Catch::Contains(f + ":2: env.id: unknown env id 'NoSuchEnv-v0'"));
   const auto o = dir.write("o.yaml", "env:\n  id: highway-fast-v0\n  options:\n    lanes_cont: 3\n");
-  CHECK_THAT(error_of(o), Catch::Contains(f.substr(0, f.size() - 6) + "o.yaml:4: env.options.lanes_cont: unknown option"));
+  CHECK_THAT(error_of(o), Catch::Contains(f.substr(0, f.size() - 6) + "o.yaml:4: env.options.lanes_cont: unknown key"));
 }
 
 TEST_CASE("Experiment config: --set overrides win and are validated", "[core][config]") {

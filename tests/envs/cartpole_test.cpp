@@ -173,7 +173,7 @@ TEST_CASE("CartPole-v1: bad options name the key, unknown options are refused", 
   using mdqn::envs::make;
   CHECK_THROWS_AS(make("CartPole-v1", {{"masked_velocty", "true"}}), mdqn::envs::EnvOptionError);
   CHECK_THROWS_WITH(make("CartPole-v1", {{"masked_velocty", "true"}}),
-                    Catch::Contains("masked_velocty") && Catch::Contains("unknown option"));
+                    Catch::Contains("masked_velocty") && Catch::Contains("unknown key"));
   CHECK_THROWS_WITH(make("CartPole-v1", {{"masked_velocity", "yes"}}),
                     Catch::Contains("masked_velocity") && Catch::Contains("got 'yes'"));
   CHECK_THROWS_WITH(make("CartPole-v1", {{"max_episode_steps", "0"}}),

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <vector>
 
+#include "envs/highway/highway_config.h"
 #include "envs/highway/highway_env.h"
 #include "envs/highway/highway_render.h"
 #include "envs/numpy_rng/numpy_rng.h"
@@ -69,11 +71,40 @@ TEST_CASE("highway-fast-v0: step before reset is refused", "[envs][highway]") {
 TEST_CASE("highway-fast-v0: bad options name the key and the expected range", "[envs][highway]") {
   CHECK_THROWS_WITH(mdqn::envs::make("highway-fast-v0", {{"vehicles_count", "-3"}}),
                     Catch::Contains("vehicles_count") && Catch::Contains("got '-3'"));
-  CHECK_THROWS_WITH(mdqn::envs::make("highway-fast-v0", {{"lanes", "3"}}), Catch::Contains("unknown option"));
+  CHECK_THROWS_WITH(mdqn::envs::make("highway-fast-v0", {{"lanes", "3"}}), Catch::Contains("unknown key"));
   CHECK_THROWS_WITH(mdqn::envs::make("highway-fast-v0", {{"initial_lane_id", "3"}}),
                     Catch::Contains("initial_lane_id") && Catch::Contains("[0, 2]"));
   auto env = mdqn::envs::make("highway-fast-v0", {{"lanes_count", "4"}, {"vehicles_count", "50"}, {"duration", "40"}});
   CHECK(env->reset(1).size() == 25);
+}
+
+TEST_CASE("highway-fast-v0: options read as the config reader reads YAML values", "[envs][highway]") {
+  using mdqn::envs::highway::highway_config_from_options;
+  // reward_speed_range takes a flow list and the plain "low,high" and "low high" forms.
+  for (const char* text : {"[10, 25]", "10,25", "10 25", " 10, 25 "})
+    CHECK(highway_config_from_options({{"reward_speed_range", text}}).reward_speed_range == std::vector<double>{10, 25});
+  CHECK_THROWS_WITH(highway_config_from_options({{"reward_speed_range", "[10, x]"}}),
+                    Catch::Contains("reward_speed_range: expected a list of numbers, got element 'x'"));
+  // Integers accept integral floating forms (2e1) but not 1.5; numbers must be finite.
+  CHECK(highway_config_from_options({{"vehicles_count", "2e1"}}).vehicles_count == 20);
+  CHECK_THROWS_WITH(highway_config_from_options({{"vehicles_count", "1.5"}}),
+                    Catch::Contains("vehicles_count: expected an integer, got '1.5'"));
+  CHECK_THROWS_WITH(highway_config_from_options({{"duration", ".inf"}}),
+                    Catch::Contains("duration: expected a finite number, got '.inf'"));
+  CHECK_THROWS_WITH(highway_config_from_options({{"duration", "[1, 2]"}}),
+                    Catch::Contains("duration: expected a finite number, got a list '[1, 2]'"));
+  CHECK_THROWS_WITH(highway_config_from_options({{"normalize_reward", "yes"}}),
+                    Catch::Contains("normalize_reward: expected true or false, got 'yes'"));
+  // Every issue at once, each with its key (experiment_config.cpp maps them to file:line).
+  try {
+    highway_config_from_options({{"lanes_count", "0"}, {"lanes", "3"}});
+    FAIL("expected EnvOptionError");
+  } catch (const mdqn::envs::EnvOptionError& e) {
+    REQUIRE(e.issues().size() == 2);
+    CHECK(e.issues()[0].key == "lanes_count");
+    CHECK(e.issues()[0].message == "expected an integer in [1, 10], got '0'");
+    CHECK(e.issues()[1].key == "lanes");
+  }
 }
 
 TEST_CASE("highway-fast-v0: reset state of seed 0 equals upstream's (G2)", "[envs][highway]") {

@@ -128,7 +128,7 @@ TEST_CASE("LunarLander: API shape, invalid actions and the reset step", "[envs][
   CHECK_THROWS_WITH(env.step(4), Catch::Contains("invalid action 4") && Catch::Contains("[0, 3]"));
   CHECK_THROWS_AS(env.step(-1), std::invalid_argument);
   CHECK_THROWS_WITH(make("LunarLander-v3", {{"gravity", "-12"}}), Catch::Contains("gravity") && Catch::Contains("(-12, 0)"));
-  CHECK_THROWS_WITH(make("LunarLander-v3", {{"gravty", "-5"}}), Catch::Contains("unknown option"));
+  CHECK_THROWS_WITH(make("LunarLander-v3", {{"gravty", "-5"}}), Catch::Contains("unknown key"));
   CHECK(make("LunarLander-v3")->id() == "LunarLander-v3");
 }
 

@@ -9,15 +9,19 @@ endif()
 set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
 add_executable(mdqn_config_fuzz config_fuzz.cpp
-  ${PROJECT_SOURCE_DIR}/core/config_error.cpp
-  ${PROJECT_SOURCE_DIR}/core/config_layers.cpp
-  ${PROJECT_SOURCE_DIR}/core/config_reader.cpp
-  ${PROJECT_SOURCE_DIR}/core/config_text.cpp
-  ${PROJECT_SOURCE_DIR}/core/yaml_document.cpp
-  ${PROJECT_SOURCE_DIR}/core/config_fields.cpp
+  ${PROJECT_SOURCE_DIR}/config/config_error.cpp
+  ${PROJECT_SOURCE_DIR}/config/config_layers.cpp
+  ${PROJECT_SOURCE_DIR}/config/config_reader.cpp
+  ${PROJECT_SOURCE_DIR}/config/config_text.cpp
+  ${PROJECT_SOURCE_DIR}/config/yaml_document.cpp
+  ${PROJECT_SOURCE_DIR}/config/config_fields.cpp
   ${PROJECT_SOURCE_DIR}/core/config_yaml_models.cpp
   ${PROJECT_SOURCE_DIR}/core/config_yaml_replay.cpp
-  ${PROJECT_SOURCE_DIR}/core/experiment_config.cpp)
+  ${PROJECT_SOURCE_DIR}/core/experiment_config.cpp
+  # the run, agent and replay sections' field lists (and the run labels the run section checks)
+  ${PROJECT_SOURCE_DIR}/core/agent_config.cpp
+  ${PROJECT_SOURCE_DIR}/core/run_labels.cpp
+  ${PROJECT_SOURCE_DIR}/replay/replay_config.cpp)
 target_include_directories(mdqn_config_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 # mdqn::models: the model section's field lists and the encoder registry (models/model_config.cpp,
 # models/encoders/) decode it.

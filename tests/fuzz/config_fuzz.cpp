@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "core/config_error.h"
+#include "config/config_error.h"
 #include "core/experiment_config.h"
 
 namespace {
@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const mdqn::core::ExperimentConfig cfg = mdqn::core::load_experiment(input_path());
     // A config that loads must also survive the round trip `mdqn train` makes (config.yaml).
     (void)mdqn::core::to_yaml(cfg);
-  } catch (const mdqn::core::ConfigError& e) {
+  } catch (const mdqn::config::ConfigError& e) {
     if (std::string(e.what()).find(input_path()) == std::string::npos) {
       std::fprintf(stderr, "config error without the file name: %s\n", e.what());
       std::abort();

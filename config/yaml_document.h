@@ -7,7 +7,7 @@
 
 #include <string>
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 struct YamlDocumentResult {
   YAML::Node root;      ///< the document (Null for an empty text) when `problem` is empty
@@ -19,4 +19,4 @@ struct YamlDocumentResult {
 /// get past are problems with their line. Never loops forever.
 YamlDocumentResult load_single_yaml_document(const std::string& text);
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

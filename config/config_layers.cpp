@@ -6,12 +6,12 @@
 #include <set>
 #include <sstream>
 
-#include "core/config_reader.h"
-#include "core/config_text.h"
-#include "core/yaml_document.h"
-#include "core/yaml_node_info.h"
+#include "config/config_reader.h"
+#include "config/config_text.h"
+#include "config/yaml_document.h"
+#include "config/yaml_node_info.h"
 
-namespace mdqn::core {
+namespace mdqn::config {
 namespace fs = std::filesystem;
 
 namespace {
@@ -174,4 +174,4 @@ ConfigLayer parse_override(const std::string& assignment) {
   return {where, node};
 }
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

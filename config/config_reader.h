@@ -12,9 +12,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "core/config_error.h"
+#include "config/config_error.h"
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 /// One source of keys: a parsed YAML document (or a --set override) with the name of its file.
 struct ConfigLayer {
@@ -98,4 +98,4 @@ std::function<std::string(double)> in_range(double lo, double hi);  // closed in
 std::function<std::string(int64_t)> at_least(int64_t lo);
 std::function<std::string(int64_t)> int_range(int64_t lo, int64_t hi);
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

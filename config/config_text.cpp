@@ -1,8 +1,8 @@
-#include "core/config_text.h"
+#include "config/config_text.h"
 
 #include <cstdio>
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 std::string config_text_problem(const std::string& text, int& line) {
   line = 1;
@@ -25,4 +25,4 @@ std::string config_text_problem(const std::string& text, int& line) {
   return "";
 }
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

@@ -3,9 +3,9 @@
 // UTF-8 inside scalars, which would end up in run names and folder names.
 #include <string>
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 /// Empty when `text` is NUL-free, valid UTF-8; else what is wrong, with its 1-based `line`.
 std::string config_text_problem(const std::string& text, int& line);
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

@@ -1,8 +1,8 @@
-#include "core/config_error.h"
+#include "config/config_error.h"
 
 #include <sstream>
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 std::string ConfigIssue::to_string() const {
   std::ostringstream os;
@@ -28,4 +28,4 @@ std::string join_issues(const std::vector<ConfigIssue>& issues) {
 ConfigError::ConfigError(std::vector<ConfigIssue> issues)
     : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

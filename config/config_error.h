@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 /// One problem in a configuration: where it is (file and 1-based line, 0 if unknown) and what.
 struct ConfigIssue {
@@ -25,4 +25,4 @@ class ConfigError : public std::runtime_error {
   std::vector<ConfigIssue> issues_;
 };
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

@@ -1,4 +1,4 @@
-#include "core/yaml_document.h"
+#include "config/yaml_document.h"
 
 #include <yaml-cpp/anchor.h>
 #include <yaml-cpp/eventhandler.h>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 namespace {
 // Records where each document starts; the content is read separately with YAML::Load.
@@ -56,4 +56,4 @@ YamlDocumentResult load_single_yaml_document(const std::string& text) {
   return r;
 }
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

@@ -1,13 +1,13 @@
-#include "core/config_reader.h"
+#include "config/config_reader.h"
 
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <tuple>
 
-#include "core/yaml_node_info.h"
+#include "config/yaml_node_info.h"
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 ConfigReader::ConfigReader(std::vector<ConfigLayer> layers)
     : ConfigReader(std::move(layers), "", std::make_shared<std::vector<ConfigIssue>>()) {}
@@ -270,4 +270,4 @@ std::function<std::string(int64_t)> int_range(int64_t lo, int64_t hi) {
   };
 }
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

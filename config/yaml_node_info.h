@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 /// 1-based line of `node` in its file, 0 when unknown (an undefined node, or one made in code).
 inline int yaml_line_of(const YAML::Node& node) {
@@ -29,4 +29,4 @@ inline std::string yaml_describe(const YAML::Node& node) {
   }
 }
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

@@ -1,7 +1,7 @@
 // FieldReader and FieldEmitter: the ConfigReader and yaml-cpp ends of the config field lists.
-#include "core/config_fields.h"
+#include "config/config_fields.h"
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 void FieldReader::field(const char* key, bool& v, const char*) { r_.read(key, v); }
 
@@ -69,4 +69,4 @@ void FieldEmitter::section(const char* key, const std::function<void(FieldVisito
   out_ << YAML::EndMap;
 }
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config

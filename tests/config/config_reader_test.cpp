@@ -1,13 +1,13 @@
-#include "core/config_reader.h"
+#include "config/config_reader.h"
 
 #include <catch2/catch.hpp>
 
 #include "tests/support/temp_dir.h"
 
-using mdqn::core::ConfigError;
-using mdqn::core::ConfigReader;
-using mdqn::core::load_config_layers;
-using mdqn::core::parse_override;
+using mdqn::config::ConfigError;
+using mdqn::config::ConfigReader;
+using mdqn::config::load_config_layers;
+using mdqn::config::parse_override;
 
 namespace {
 // Runs `body` and returns the ConfigError's message ("" if nothing was thrown).
@@ -22,7 +22,7 @@ std::string error_of(F&& body) {
 }
 }  // namespace
 
-TEST_CASE("ConfigReader: typed reads keep defaults for absent keys", "[core][config]") {
+TEST_CASE("ConfigReader: typed reads keep defaults for absent keys", "[config]") {
   mdqn::testing::TempDir dir;
   const auto f = dir.write("a.yaml", "sec:\n  lr: 0.001\n  steps: 2e4\n  name: abc\n  flag: true\n  list: [1, 2.5]\n");
   ConfigReader root(load_config_layers(f));
@@ -49,7 +49,7 @@ TEST_CASE("ConfigReader: typed reads keep defaults for absent keys", "[core][con
   CHECK(list == std::vector<double>{1.0, 2.5});
 }
 
-TEST_CASE("ConfigReader: every mistake is reported at once with file:line", "[core][config]") {
+TEST_CASE("ConfigReader: every mistake is reported at once with file:line", "[config]") {
   mdqn::testing::TempDir dir;
   const auto f = dir.write("bad.yaml", "sec:\n  lr: fast\n  steps: 1.5\n  typo_key: 3\n  flag: maybe\n");
   ConfigReader root(load_config_layers(f));
@@ -57,8 +57,8 @@ TEST_CASE("ConfigReader: every mistake is reported at once with file:line", "[co
   double lr = 0;
   int64_t steps = 0;
   bool flag = false;
-  r.read("lr", lr, mdqn::core::positive());
-  r.read("steps", steps, mdqn::core::at_least(1));
+  r.read("lr", lr, mdqn::config::positive());
+  r.read("steps", steps, mdqn::config::at_least(1));
   r.read("flag", flag);
   r.finish();
   root.finish();
@@ -70,21 +70,21 @@ TEST_CASE("ConfigReader: every mistake is reported at once with file:line", "[co
   CHECK(root.issues().size() == 4);
 }
 
-TEST_CASE("ConfigReader: range rules name the rule and the value", "[core][config]") {
+TEST_CASE("ConfigReader: range rules name the rule and the value", "[config]") {
   mdqn::testing::TempDir dir;
   const auto f = dir.write("r.yaml", "gamma: 1.5\nn: 0\n");
   ConfigReader r(load_config_layers(f));
   double gamma = 0;
   int64_t n = 1;
-  r.read("gamma", gamma, mdqn::core::in_range(0, 1));
-  r.read("n", n, mdqn::core::at_least(1));
+  r.read("gamma", gamma, mdqn::config::in_range(0, 1));
+  r.read("n", n, mdqn::config::at_least(1));
   r.finish();
   CHECK(error_of([&] { r.throw_if_issues(); }) ==
         f + ":1: gamma: expected a number in [0, 1], got '1.5'\n" + f + ":2: n: expected an integer >= 1, got '0'");
   CHECK(gamma == 0);  // a rejected value never replaces the default
 }
 
-TEST_CASE("ConfigReader: include composes files, later keys override earlier ones", "[core][config]") {
+TEST_CASE("ConfigReader: include composes files, later keys override earlier ones", "[config]") {
   mdqn::testing::TempDir dir;
   dir.write("base.yaml", "sec:\n  a: 1\n  b: 2\n");
   dir.write("mid.yaml", "include: base.yaml\nsec:\n  b: 3\n  c: 4\n");
@@ -106,7 +106,7 @@ TEST_CASE("ConfigReader: include composes files, later keys override earlier one
   CHECK(c == 5);
 }
 
-TEST_CASE("ConfigReader: an issue in an included file names that file", "[core][config]") {
+TEST_CASE("ConfigReader: an issue in an included file names that file", "[config]") {
   mdqn::testing::TempDir dir;
   const auto base = dir.write("base.yaml", "sec:\n  a: x\n");
   const auto top = dir.write("top.yaml", "include: base.yaml\nsec:\n  b: 1\n");
@@ -119,7 +119,7 @@ TEST_CASE("ConfigReader: an issue in an included file names that file", "[core][
   CHECK(error_of([&] { root.throw_if_issues(); }) == base + ":2: sec.a: expected an integer, got 'x'");
 }
 
-TEST_CASE("ConfigReader: include cycles, missing files, broken YAML and junk are clear errors", "[core][config]") {
+TEST_CASE("ConfigReader: include cycles, missing files, broken YAML and junk are clear errors", "[config]") {
   mdqn::testing::TempDir dir;
   const auto a = dir.write("a.yaml", "include: b.yaml\nx: 1\n");
   dir.write("b.yaml", "include: a.yaml\ny: 1\n");
@@ -138,7 +138,7 @@ TEST_CASE("ConfigReader: include cycles, missing files, broken YAML and junk are
   CHECK(error_of([&] { load_config_layers(dup); }) == dup + ":2: a: duplicate key");
 }
 
-TEST_CASE("ConfigReader: --set overrides are validated like file keys", "[core][config]") {
+TEST_CASE("ConfigReader: --set overrides are validated like file keys", "[config]") {
   CHECK_THAT(error_of([] { parse_override("novalue"); }), Catch::Contains("expected key.path=value"));
   CHECK_THAT(error_of([] { parse_override("a..b=1"); }), Catch::Contains("empty component"));
   ConfigReader r({parse_override("n=abc")});
@@ -147,7 +147,7 @@ TEST_CASE("ConfigReader: --set overrides are validated like file keys", "[core][
   CHECK(error_of([&] { r.throw_if_issues(); }) == "--set n=abc: n: expected an integer, got 'abc'");
 }
 
-TEST_CASE("ConfigReader: huge integers and wrong shapes are rejected", "[core][config]") {
+TEST_CASE("ConfigReader: huge integers and wrong shapes are rejected", "[config]") {
   mdqn::testing::TempDir dir;
   const auto f = dir.write("h.yaml", "n: 99999999999999999999999\nsec: 3\nlist: {a: 1}\n");
   ConfigReader r(load_config_layers(f));
@@ -165,7 +165,7 @@ TEST_CASE("ConfigReader: huge integers and wrong shapes are rejected", "[core][c
 
 // yaml-cpp 0.7's LoadAll loops forever on a document that starts with a stray ',' (found by
 // libFuzzer): each of these must come back with an error, not hang (ctest's timeout would catch it).
-TEST_CASE("ConfigReader: stray flow tokens and extra documents are errors, never a hang", "[core][config]") {
+TEST_CASE("ConfigReader: stray flow tokens and extra documents are errors, never a hang", "[config]") {
   mdqn::testing::TempDir dir;
   const std::pair<std::string, int> stray[] = {{",", 1}, {",#", 1}, {"  ,", 1}, {"# note\n, x\n", 2}, {"---\n,\n", 2}};
   for (const auto& [text, line] : stray) {

@@ -3,10 +3,10 @@
 // from a ConfigReader, another emits it, both walking the struct's own `visit` list.
 #include <yaml-cpp/yaml.h>
 
-#include "core/config_reader.h"
+#include "config/config_reader.h"
 #include "fields/field_visitor.h"
 
-namespace mdqn::core {
+namespace mdqn::config {
 
 /// Reads each visited field from `reader` (absent keys keep their defaults) with the field's range;
 /// sections read a child mapping and report its unknown keys. The caller finishes `reader` itself.
@@ -61,4 +61,4 @@ void emit_fields(YAML::Emitter& out, const Config& config) {
   out << YAML::EndMap;
 }
 
-}  // namespace mdqn::core
+}  // namespace mdqn::config
