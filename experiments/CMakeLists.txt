@@ -19,6 +19,7 @@ add_library(mdqn_experiments
   sweep/populations.cpp
   sweep/sweep_plan.cpp
   sweep/sweep_runner.cpp
+  sweep/stop_with_parent.cpp
   sweep/run_markers.cpp
   sweep/run_filter.cpp
   cli/cmd_table.cpp

@@ -4,6 +4,7 @@
 #include "core/experiment_config.h"
 #include "core/trainer.h"
 #include "experiments/cli/commands.h"
+#include "experiments/sweep/stop_with_parent.h"
 
 namespace mdqn::experiments {
 
@@ -15,6 +16,7 @@ void add_train_command(CLI::App& app, int& exit_code) {
   static std::vector<std::string> files, run_dirs, overrides;
   static bool fresh = false, quiet = false;
   static std::string out;
+  static int64_t parent_pid = 0;
   cmd->add_option("CONFIG", files, "experiment YAML (see experiments/configs/); several: one population of their runs")
       ->required();
   cmd->add_option("--set", overrides, "override a key of every CONFIG, e.g. --set model.encoder=lstm (repeatable)");
@@ -23,7 +25,12 @@ void add_train_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", out, "output folder: each run goes to OUT/<run.name> (default: run.out_dir, results/)");
   cmd->add_flag("--fresh", fresh, "ignore existing checkpoints and start over");
   cmd->add_flag("--quiet", quiet, "no progress line");
+  cmd->add_option("--stop-with-parent", parent_pid,
+                  "end (SIGTERM) when process PID, this one's parent, exits however it exits; `mdqn sweep` passes "
+                  "its own pid, so that no run trains on after its sweep is killed")
+      ->check(CLI::PositiveNumber);
   cmd->callback([&exit_code] {
+    if (parent_pid > 0) stop_when_parent_exits(static_cast<pid_t>(parent_pid));
     if (!run_dirs.empty() && run_dirs.size() != files.size())
       throw std::invalid_argument("train: " + std::to_string(run_dirs.size()) + " --run-dir for " +
                                   std::to_string(files.size()) + " CONFIGs (give one per CONFIG, or none)");

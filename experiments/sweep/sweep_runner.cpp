@@ -28,12 +28,12 @@ namespace mdqn::experiments {
 namespace fs = std::filesystem;
 
 namespace {
-// A SIGTERM, SIGINT or SIGHUP of the sweep stops its `mdqn train` children before the sweep ends.
-// A `kill` of the sweep's pid alone used to end only the sweep: its children trained on, and a
-// rerun's new process of the same run then wrote into the same run directory as the old one (its
-// metrics.csv got the old process's rows after the new header). The handler passes the signal on
-// to every child (kill() is async-signal-safe; the slots are sized before it is installed and
-// hold 0 or a pid), the loop below waits for all of them, and the sweep then ends by the signal.
+// A SIGTERM, SIGINT or SIGHUP of the sweep stops its `mdqn train` children before the sweep ends,
+// so that a `kill` of the sweep's pid alone leaves no run training on into a directory that the
+// rerun's process will use. The handler passes the signal on to every child (kill() is
+// async-signal-safe; the slots are sized before it is installed and hold 0 or a pid), the loop
+// below waits for all of them, and the sweep then ends by the signal. A SIGKILL cannot be passed
+// on: for it each child asks the kernel to stop it when the sweep exits (--stop-with-parent).
 volatile std::sig_atomic_t g_stop_signal = 0;
 volatile std::sig_atomic_t* g_children = nullptr;
 size_t g_child_slots = 0;
@@ -108,6 +108,8 @@ pid_t spawn_train(const std::string& binary, const std::vector<const PlanRun*>& 
   }
   for (const PlanRun* run : group) args.push_back("--run-dir"), args.push_back(run->dir);
   args.push_back("--quiet");
+  args.push_back("--stop-with-parent");
+  args.push_back(std::to_string(::getpid()));
   const std::string log = (fs::path(group.front()->dir) / "stdout.log").string();
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);

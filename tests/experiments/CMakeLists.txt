@@ -10,6 +10,7 @@ mdqn_add_test_binary(mdqn_experiments_tests mdqn::experiments SOURCES
   sweep_only_test.cpp
   sweep_markers_test.cpp
   sweep_signal_test.cpp
+  stop_with_parent_test.cpp
   sweep_completeness_test.cpp
   paper_budget_test.cpp
 )

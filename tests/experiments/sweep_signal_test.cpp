@@ -1,6 +1,6 @@
 // A `mdqn sweep` stopped with SIGTERM (a `kill` of its pid alone) stops its `mdqn train` children
-// before it ends. It used to end alone: its children trained on, and a rerun's new process of the
-// same run wrote into the run directory beside the old one (experiments/sweep/sweep_runner.cpp).
+// before it ends, so no run trains on beside a rerun's process of the same run
+// (experiments/sweep/sweep_runner.cpp).
 #include <sys/wait.h>
 #include <unistd.h>
 
