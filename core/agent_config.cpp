@@ -29,8 +29,8 @@ void AgentConfig::visit(fields::FieldVisitor& v) {
   v.field("eps_end", eps_end, in_range(0.0, 1.0), "last value; <= eps_start");
   v.field("eps_decay_steps", eps_decay_steps, at_least(1), "env steps from eps_start to eps_end");
   v.rule("eps_end", eps_end <= eps_start ? std::string()
-                                         : "expected eps_end <= eps_start (" + std::to_string(eps_start) + "), got " +
-                                               std::to_string(eps_end));
+                                         : "expected eps_end <= eps_start (" + RealRange::fmt(eps_start) + "), got " +
+                                               RealRange::fmt(eps_end));
 }
 
 void RunConfig::visit(fields::FieldVisitor& v) {

@@ -50,7 +50,7 @@ if [[ ! -f "$build/build.ninja" ]]; then
     -DMDQN_SANITIZE=address,undefined -DMDQN_BUILD_TESTS=ON -DMDQN_BUILD_FUZZERS=ON \
     -DMDQN_WITH_ALE=OFF -DMDQN_WITH_RENDER=OFF -DMDQN_WITH_CUDA_OPS=OFF >/dev/null
 fi
-cmake --build "$build" -j "$jobs" --target mdqn mdqn_core_tests mdqn_replay_tests mdqn_models_tests \
+cmake --build "$build" -j "$jobs" --target mdqn mdqn_config_tests mdqn_core_tests mdqn_replay_tests mdqn_models_tests \
   mdqn_envs_tests mdqn_experiments_tests mdqn_config_fuzz mdqn_summary_fuzz
 echo "sanitize.sh: build took $(( $(date +%s) - t0 )) s"
 [[ $build_only == 1 ]] && exit 0
@@ -61,7 +61,7 @@ t1=$(date +%s)
 # Catch2 tags are not ctest labels, so each test binary runs directly with a tag filter, as many
 # binaries at once as there are cores; each prints its own failures.
 filter='~[parity]~[bench]~[.]'
-printf '%s\n' core replay models envs experiments |
+printf '%s\n' config core replay models envs experiments |
   xargs -P "$jobs" -I{} bash -c 'cd "$1/tests/$2" && ./mdqn_$2_tests "$3" >"$1/asan-$2.log" 2>&1 \
     && echo "sanitize.sh: mdqn_$2_tests passed ($(tail -n 2 "$1/asan-$2.log" | tr -s "\n" " "))" \
     || { echo "sanitize.sh: mdqn_$2_tests FAILED:"; tail -n 80 "$1/asan-$2.log"; exit 1; }' _ "$build" {} "$filter"

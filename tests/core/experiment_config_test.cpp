@@ -111,3 +111,18 @@ TEST_CASE("Experiment config: run.tensorboard", "[core][config]") {
   const auto word = dir.write("word.yaml", "run:\n  name: a\n  tensorboard: 1\n");
   CHECK(error_of(word) == word + ":3: run.tensorboard: expected true or false, got '1'");
 }
+
+TEST_CASE("Experiment config: each section's own rules come from its field list", "[core][config]") {
+  mdqn::testing::TempDir dir;
+  const auto f = dir.write("r.yaml",
+                           "run:\n  name: a/b\n  baseline_policy: constant:x\n  variant: no_pr\n"
+                           "replay:\n  capacity: 4\n  n_step: 5\nagent:\n  batch_size: 4\n  eps_start: 0.2\n"
+                           "  eps_end: 0.5\n");
+  const std::string msg = error_of(f);
+  CHECK_THAT(msg, Catch::Contains(f + ":2: run.name: expected a non-empty name without '/', got 'a/b'"));
+  CHECK_THAT(msg, Catch::Contains(f + ":3: run.baseline_policy: expected '' (train), 'random' or 'constant:K'"));
+  CHECK_THAT(msg, Catch::Contains(f + ":4: run.variant: expected one of {full, no_per, no_encoder, last_state}"));
+  // n_step <= capacity, which the buffer's constructor checks too, is now refused when the file loads.
+  CHECK_THAT(msg, Catch::Contains(f + ":7: replay.n_step: expected n_step <= capacity (4), got 5"));
+  CHECK_THAT(msg, Catch::Contains(f + ":11: agent.eps_end: expected eps_end <= eps_start (0.2), got 0.5"));
+}
