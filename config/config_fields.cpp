@@ -30,6 +30,15 @@ void FieldReader::list(const char* key, std::vector<int64_t>& v, fields::IntRang
     }
 }
 
+void FieldReader::list(const char* key, std::vector<double>& v, fields::RealRange each, const char*) {
+  r_.read(key, v);
+  for (double x : v)
+    if (const std::string p = each.problem(x); !p.empty()) {
+      r_.add_issue(key, "expected a list of values each " + each.text() + ", got " + fields::RealRange::fmt(x));
+      break;
+    }
+}
+
 void FieldReader::section(const char* key, const std::function<void(FieldVisitor&)>& body, const char*) {
   ConfigReader child = r_.child(key);
   FieldReader inner(child);
@@ -60,6 +69,10 @@ void FieldEmitter::choice(const char* key, std::string& v, const std::vector<std
 }
 
 void FieldEmitter::list(const char* key, std::vector<int64_t>& v, fields::IntRange, const char*) {
+  out_ << YAML::Key << key << YAML::Value << YAML::Flow << v;
+}
+
+void FieldEmitter::list(const char* key, std::vector<double>& v, fields::RealRange, const char*) {
   out_ << YAML::Key << key << YAML::Value << YAML::Flow << v;
 }
 

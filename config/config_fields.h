@@ -19,6 +19,7 @@ class FieldReader final : public fields::FieldVisitor {
   void text(const char* key, std::string& v, const fields::TextRule& rule, const char* doc) override;
   void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override;
   void list(const char* key, std::vector<int64_t>& v, fields::IntRange each, const char* doc) override;
+  void list(const char* key, std::vector<double>& v, fields::RealRange each, const char* doc) override;
   void section(const char* key, const std::function<void(FieldVisitor&)>& body, const char* doc) override;
   void rule(const char* key, const std::string& problem) override;
 
@@ -37,6 +38,7 @@ class FieldEmitter final : public fields::FieldVisitor {
   void text(const char* key, std::string& v, const fields::TextRule& rule, const char* doc) override;
   void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) override;
   void list(const char* key, std::vector<int64_t>& v, fields::IntRange each, const char* doc) override;
+  void list(const char* key, std::vector<double>& v, fields::RealRange each, const char* doc) override;
   void section(const char* key, const std::function<void(FieldVisitor&)>& body, const char* doc) override;
   void rule(const char*, const std::string&) override {}
 

@@ -8,7 +8,7 @@ add_library(mdqn::envs ALIAS mdqn_envs)
 # Includes are rooted at the repository root ("envs/env.h"), for us and for consumers.
 target_include_directories(mdqn_envs PUBLIC ${PROJECT_SOURCE_DIR})
 # Options are decoded by the config reader (envs/option_layer.h), the one strict reader.
-target_link_libraries(mdqn_envs PRIVATE mdqn::config)
+target_link_libraries(mdqn_envs PUBLIC mdqn::fields PRIVATE mdqn::config)
 mdqn_set_warnings(mdqn_envs)
 
 # Each env family lists its own sources in <family>/sources.cmake (target_sources on mdqn_envs),

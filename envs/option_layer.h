@@ -8,6 +8,7 @@
 
 #include "config/config_reader.h"
 #include "envs/env.h"
+#include "fields/field_check.h"
 
 namespace mdqn::envs {
 
@@ -20,5 +21,14 @@ config::ConfigLayer options_layer(const std::string& env_id, const EnvOptions& o
 /// Reports the keys `reader` never read as unknown, then throws EnvOptionError with every issue
 /// (key and message; the config layer adds file:line) if there is any.
 void finish_options(const std::string& env_id, const EnvOptions& options, config::ConfigReader& reader);
+
+/// The constructor check: `options` against its own field list (ranges and rules), so an env built
+/// from a hand-made options struct refuses what the reader refuses; throws EnvOptionError.
+template <class Options>
+void check_options(const std::string& env_id, const Options& options) {
+  std::vector<OptionIssue> issues;
+  for (const auto& p : fields::field_problems(options)) issues.push_back({p.key, p.message});
+  if (!issues.empty()) throw EnvOptionError(env_id, std::move(issues));
+}
 
 }  // namespace mdqn::envs

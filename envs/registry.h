@@ -1,10 +1,12 @@
 #pragma once
-// Env registry: upstream ids -> factories. Registration lives here, not in the env files (envpool).
+// Env registry: upstream ids -> factories and option lists. Registration lives here, not in the
+// env files (envpool).
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "envs/env.h"
+#include "fields/field_visitor.h"
 
 namespace mdqn::envs {
 
@@ -14,5 +16,9 @@ std::unique_ptr<Env> make(const std::string& id, const EnvOptions& options = {})
 
 /// Registered ids, sorted.
 std::vector<std::string> registered_ids();
+
+/// Walks the option list of `id` over its defaults (the docs table, `mdqn config fields env`).
+/// An unknown id throws as make() does.
+void visit_default_options(const std::string& id, fields::FieldVisitor& visitor);
 
 }  // namespace mdqn::envs

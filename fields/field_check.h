@@ -37,30 +37,51 @@ class FieldChecker final : public FieldVisitor {
     for (int64_t x : v)
       if (const std::string p = each.problem(x); !p.empty()) add(key, "a list of " + p + " values, got " + std::to_string(x));
   }
+  void list(const char* key, std::vector<double>& v, RealRange each, const char*) override {
+    for (double x : v)
+      if (const std::string p = std::isfinite(x) ? each.problem(x) : "a finite number"; !p.empty())
+        add(key, "a list of " + p + " values, got " + RealRange::fmt(x));
+  }
   void section(const char* key, const std::function<void(FieldVisitor&)>& body, const char*) override {
     FieldChecker inner(prefix_ + "." + key);
     body(inner);
-    for (const auto& p : inner.problems_) problems_.push_back(p);
+    for (const auto& p : inner.problems_) problems_.push_back({std::string(key) + "." + p.key, p.message});
   }
   void rule(const char* key, const std::string& problem) override {
     if (!problem.empty()) add(key, problem, /*expected_prefix=*/false);
   }
 
-  /// Throws std::invalid_argument listing every problem, if any.
+  /// One field out of range: its key below the prefix ("mamba.d_state") and the message.
+  struct Problem {
+    std::string key;
+    std::string message;
+  };
+  const std::vector<Problem>& problems() const { return problems_; }
+
+  /// Throws std::invalid_argument listing every problem as "<prefix>.<key>: <message>", if any.
   void throw_if_problems() const {
     if (problems_.empty()) return;
     std::string msg;
-    for (const auto& p : problems_) msg += (msg.empty() ? "" : "; ") + p;
+    for (const auto& p : problems_) msg += (msg.empty() ? "" : "; ") + prefix_ + "." + p.key + ": " + p.message;
     throw std::invalid_argument(msg);
   }
 
  private:
   void add(const char* key, const std::string& what, bool expected_prefix = true) {
-    problems_.push_back(prefix_ + "." + key + ": " + (expected_prefix ? "expected " : "") + what);
+    problems_.push_back({key, (expected_prefix ? "expected " : "") + what});
   }
   std::string prefix_;
-  std::vector<std::string> problems_;
+  std::vector<Problem> problems_;
 };
+
+/// The problems of `config` against its field list, with keys relative to the config.
+template <class Config, class... Context>
+std::vector<FieldChecker::Problem> field_problems(const Config& config, const Context&... context) {
+  Config copy = config;
+  FieldChecker checker("");
+  copy.visit(checker, context...);
+  return checker.problems();
+}
 
 /// Checks `config` (anything with `void visit(FieldVisitor&, context...)`) against its field list;
 /// throws std::invalid_argument naming `<prefix>.<key>` for every value out of range.

@@ -32,6 +32,11 @@ class FieldDocs final : public FieldVisitor {
     for (int64_t x : v) items += (items.empty() ? "" : ", ") + std::to_string(x);
     row(key, "int list", "[" + items + "]", "each " + each.text(), doc);
   }
+  void list(const char* key, std::vector<double>& v, RealRange each, const char* doc) override {
+    std::string items;
+    for (double x : v) items += (items.empty() ? "" : ", ") + RealRange::fmt(x);
+    row(key, "real list", "[" + items + "]", "each " + each.text(), doc);
+  }
   void section(const char* key, const std::function<void(FieldVisitor&)>& body, const char*) override {
     FieldDocs inner(prefix_ + "." + key);
     body(inner);

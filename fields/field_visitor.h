@@ -83,12 +83,21 @@ class FieldVisitor {
   virtual void field(const char* key, bool& v, const char* doc) = 0;
   virtual void field(const char* key, int64_t& v, IntRange range, const char* doc) = 0;
   virtual void field(const char* key, double& v, RealRange range, const char* doc) = 0;
+  /// An `int` field (envs keep upstream's int types), walked as an int64_t in `range`, which
+  /// must lie within int.
+  void field(const char* key, int& v, IntRange range, const char* doc) {
+    int64_t wide = v;
+    field(key, wide, range, doc);
+    v = static_cast<int>(wide);
+  }
   /// A free string, checked by `rule`.
   virtual void text(const char* key, std::string& v, const TextRule& rule, const char* doc) = 0;
   /// A string restricted to `choices`.
   virtual void choice(const char* key, std::string& v, const std::vector<std::string>& choices, const char* doc) = 0;
   /// A list of integers, each in `each`.
   virtual void list(const char* key, std::vector<int64_t>& v, IntRange each, const char* doc) = 0;
+  /// A list of reals, each in `each`.
+  virtual void list(const char* key, std::vector<double>& v, RealRange each, const char* doc) = 0;
   /// A nested mapping whose fields `body` visits.
   virtual void section(const char* key, const std::function<void(FieldVisitor&)>& body, const char* doc) = 0;
   /// A rule across fields of this mapping, checked after they are read: `problem` is "" when it

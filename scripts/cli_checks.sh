@@ -56,7 +56,7 @@ check "config fields" 0 "$mdqn" config fields
 contains "fields table has the Mamba state size" "| \`model.mamba.d_state\` | int | \`32\` | 1..256 |"
 contains "fields table has the run seed" "| \`run.seed\` | int | \`0\` |"
 # Each section's table in docs/configuration.md is `mdqn config fields SECTION`, between its markers.
-for section in run model replay agent; do
+for section in run model replay agent; do  # env: per id, below
   if diff <(sed -n "/<!-- begin: mdqn config fields $section -->/,/<!-- end: mdqn config fields $section -->/p" \
               "$root/docs/configuration.md" | sed '1d;$d') <("$mdqn" config fields "$section") >/dev/null; then
     passed=$((passed + 1))
@@ -64,6 +64,17 @@ for section in run model replay agent; do
     failed=$((failed + 1)); echo "FAILED: docs/configuration.md's $section table differs from 'mdqn config fields $section'"
   fi
 done
+# Each env's option table in docs/envs.md is `mdqn config fields env --id ID` (ids this build registers).
+for id in $(sed -n 's/^<!-- begin: mdqn config fields env \(.*\) -->$/\1/p' "$root/docs/envs.md"); do
+  if ! "$mdqn" config fields env --id "$id" >/dev/null 2>&1; then echo "cli checks: $id is not built here, its table is not compared"; continue; fi
+  if diff <(sed -n "\|<!-- begin: mdqn config fields env $id -->|,\|<!-- end: mdqn config fields env $id -->|p" \
+              "$root/docs/envs.md" | sed '1d;$d') <("$mdqn" config fields env --id "$id") >/dev/null; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1)); echo "FAILED: docs/envs.md's $id options table differs from 'mdqn config fields env --id $id'"
+  fi
+done
+check "config fields --id needs env" 2 "$mdqn" config fields run --id CartPole-v1
 check "config fields of an unknown section" 2 "$mdqn" config fields envs
 contains "unknown section named" "envs"
 check "bad --set" 2 "$mdqn" config check "$root/experiments/configs/highway.yaml" --set agent.gamma=2

@@ -20,6 +20,7 @@
 #include "envs/atari/atari_preprocessing.h"
 #include "envs/env.h"
 #include "envs/numpy_rng/numpy_rng.h"
+#include "fields/field_visitor.h"
 
 namespace mdqn::envs {
 
@@ -36,6 +37,10 @@ struct AtariOptions {
   bool fire_reset = false;           ///< SB3 FireResetEnv: FIRE then action 2 after reset
   bool clip_reward = false;          ///< reward -> sign(reward)
   bool terminal_on_life_loss = false;  ///< Gymnasium AtariPreprocessing's switch (Pong has no lives)
+
+  /// The option list (`env.options`) but `rom_path`, which is taken verbatim: the reader and the
+  /// docs table walk it.
+  void visit(fields::FieldVisitor& v);
 };
 
 /// Defaults for `id` ("ALE/Pong-v5" or "PongNoFrameskip-v4") overridden by `options`. Keys:

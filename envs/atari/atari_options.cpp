@@ -2,9 +2,27 @@
 #include <string>
 
 #include "envs/atari/atari_env.h"
+#include "config/config_fields.h"
 #include "envs/option_layer.h"
 
 namespace mdqn::envs {
+
+void AtariOptions::visit(fields::FieldVisitor& v) {
+  using namespace fields;
+  v.field("frameskip", frameskip, int_range(1, 1000), "emulated frames per agent step, rewards summed");
+  v.field("repeat_action_probability", ale.repeat_action_probability, in_range(0.0, 1.0),
+          "sticky actions, decided by ALE per emulated frame");
+  v.field("max_num_frames_per_episode", ale.max_num_frames_per_episode, int_range(0, int64_t{1} << 31),
+          "frame cap (truncation); 0 = none");
+  v.field("full_action_space", ale.full_action_space, "the 18 legal actions instead of the game's minimal set");
+  v.field("grayscale_obs", preprocess.grayscale, "one luminance channel instead of RGB");
+  v.field("screen_size", preprocess.screen_size, int_range(0, 1024), "square output side in pixels; 0 keeps 210x160");
+  v.field("max_pool_frames", max_pool_frames, "Nature DQN: max over the last two frames of each step");
+  v.field("noop_max", noop_max, int_range(0, 100000), "> 0: 1..noop_max NOOP frames after reset");
+  v.field("fire_reset", fire_reset, "SB3 FireResetEnv: FIRE, then action 2, after reset");
+  v.field("clip_reward", clip_reward, "reward -> sign(reward)");
+  v.field("terminal_on_life_loss", terminal_on_life_loss, "Gymnasium AtariPreprocessing's switch (Pong has no lives)");
+}
 
 AtariOptions parse_atari_options(const std::string& id, const EnvOptions& options) {
   AtariOptions o;
@@ -29,17 +47,7 @@ AtariOptions parse_atari_options(const std::string& id, const EnvOptions& option
     rest.erase(it);
   }
   config::ConfigReader r({options_layer(id, rest)});
-  r.read("frameskip", o.frameskip, config::int_range(1, 1000));
-  r.read("repeat_action_probability", o.ale.repeat_action_probability, config::in_range(0.0, 1.0));
-  r.read("max_num_frames_per_episode", o.ale.max_num_frames_per_episode, config::int_range(0, int64_t{1} << 31));
-  r.read("full_action_space", o.ale.full_action_space);
-  r.read("grayscale_obs", o.preprocess.grayscale);
-  r.read("screen_size", o.preprocess.screen_size, config::int_range(0, 1024));
-  r.read("max_pool_frames", o.max_pool_frames);
-  r.read("noop_max", o.noop_max, config::int_range(0, 100000));
-  r.read("fire_reset", o.fire_reset);
-  r.read("clip_reward", o.clip_reward);
-  r.read("terminal_on_life_loss", o.terminal_on_life_loss);
+  config::decode_fields(r, o);
   finish_options(id, rest, r);
   return o;
 }

@@ -6,34 +6,36 @@
 #include <random>
 #include <stdexcept>
 
+#include "config/config_fields.h"
 #include "envs/option_layer.h"
 
 namespace mdqn::envs {
 
 using namespace cartpole;
 
+void CartPoleOptions::visit(fields::FieldVisitor& v) {
+  v.field("masked_velocity", masked_velocity,
+          "observe only x and theta (shape {2}): the stateless-CartPole memory task; dynamics unchanged");
+  v.field("sutton_barto_reward", sutton_barto_reward, "upstream's kwarg: 0 per step, -1 on (and after) termination");
+  v.field("max_episode_steps", max_episode_steps, fields::int_range(1, int64_t{1} << 40),
+          "TimeLimit: truncated on this agent step after reset");
+  v.field("reset_low", reset_low, fields::in_range(-1e6, 1e6), "low bound of the start-state draw (upstream's reset option)");
+  v.field("reset_high", reset_high, fields::in_range(-1e6, 1e6), "high bound of that draw; >= reset_low");
+  // Upstream's maybe_parse_reset_bounds refuses low > high.
+  v.rule("reset_high", reset_low <= reset_high ? std::string()
+                                               : "expected a number >= reset_low (" + fields::RealRange::fmt(reset_low) +
+                                                     "), got " + fields::RealRange::fmt(reset_high));
+}
+
 CartPoleOptions parse_cartpole_options(const EnvOptions& options) {
   CartPoleOptions o;
   config::ConfigReader r({options_layer("CartPole-v1", options)});
-  r.read("masked_velocity", o.masked_velocity);
-  r.read("sutton_barto_reward", o.sutton_barto_reward);
-  r.read("max_episode_steps", o.max_episode_steps, config::int_range(1, int64_t{1} << 40));
-  r.read("reset_low", o.reset_low, config::in_range(-1e6, 1e6));
-  r.read("reset_high", o.reset_high, config::in_range(-1e6, 1e6));
+  config::decode_fields(r, o);
   finish_options("CartPole-v1", options, r);
   return o;
 }
 
-CartPole::CartPole(CartPoleOptions options) : options_(options) {
-  if (options_.max_episode_steps < 1)
-    throw EnvOptionError("CartPole-v1", {{"max_episode_steps", "expected an integer >= 1, got " +
-                                                                   std::to_string(options_.max_episode_steps)}});
-  // Upstream's maybe_parse_reset_bounds refuses low > high.
-  if (!(options_.reset_low <= options_.reset_high))
-    throw EnvOptionError("CartPole-v1", {{"reset_high", "expected a number >= reset_low (" +
-                                                            std::to_string(options_.reset_low) + "), got " +
-                                                            std::to_string(options_.reset_high)}});
-}
+CartPole::CartPole(CartPoleOptions options) : options_(options) { check_options("CartPole-v1", options_); }
 
 std::vector<int64_t> CartPole::observation_shape() const {
   if (options_.masked_velocity) return {2};

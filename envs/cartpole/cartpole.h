@@ -11,6 +11,7 @@
 
 #include "envs/env.h"
 #include "envs/numpy_rng/numpy_rng.h"
+#include "fields/field_visitor.h"
 
 namespace mdqn::envs {
 
@@ -37,6 +38,9 @@ struct CartPoleOptions {
   int64_t max_episode_steps = 500;   ///< TimeLimit: truncated on this agent step after reset
   double reset_low = -0.05;          ///< upstream's reset(options={"low": ...})
   double reset_high = 0.05;          ///< upstream's reset(options={"high": ...}); must be >= reset_low
+
+  /// The option list (`env.options`): the reader, the constructor check and the docs table walk it.
+  void visit(fields::FieldVisitor& v);
 };
 
 /// Reads `masked_velocity`, `sutton_barto_reward`, `max_episode_steps`, `reset_low`, `reset_high`;

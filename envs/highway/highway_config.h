@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "envs/env.h"
+#include "fields/field_visitor.h"
 
 namespace mdqn::envs::highway {
 
@@ -27,6 +28,10 @@ struct HighwayConfig {
 
   /// Frames per agent step, int(simulation_frequency // policy_frequency).
   int frames_per_step() const;
+
+  /// The option list (`env.options`, upstream's names), with its cross-field rules: the reader
+  /// and the docs table walk it.
+  void visit(fields::FieldVisitor& v);
 };
 
 /// Reads upstream-named options over the defaults; every bad key or value is reported at once

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "envs/lunar_lander/lunar_heuristic.h"
+#include "config/config_fields.h"
 #include "envs/option_layer.h"
 
 namespace mdqn::envs {
@@ -17,27 +18,25 @@ namespace {
 b2Vec2 vec(double x, double y) { return b2Vec2(static_cast<float>(x), static_cast<float>(y)); }
 }  // namespace
 
+void LunarLanderOptions::visit(fields::FieldVisitor& v) {
+  // Upstream asserts -12 < gravity < 0: an open interval.
+  v.field("gravity", gravity, fields::open_range(-12.0, 0.0), "m/s^2");
+  v.field("enable_wind", enable_wind, "wind force and turbulence torque while no leg touches the ground");
+  v.field("wind_power", wind_power, fields::in_range(0.0, 1e6), "N (upstream recommends [0, 20])");
+  v.field("turbulence_power", turbulence_power, fields::in_range(0.0, 1e6), "N*m (upstream recommends [0, 2])");
+  v.field("max_episode_steps", max_episode_steps, fields::int_range(1, int64_t{1} << 40),
+          "TimeLimit: truncated on this agent step after reset");
+}
+
 LunarLanderOptions parse_lunar_lander_options(const EnvOptions& options) {
   LunarLanderOptions o;
   config::ConfigReader r({options_layer("LunarLander-v3", options)});
-  r.read("gravity", o.gravity, config::in_range(-12.0, 0.0));
-  r.read("enable_wind", o.enable_wind);
-  r.read("wind_power", o.wind_power, config::in_range(0.0, 1e6));
-  r.read("turbulence_power", o.turbulence_power, config::in_range(0.0, 1e6));
-  r.read("max_episode_steps", o.max_episode_steps, config::int_range(1, int64_t{1} << 40));
+  config::decode_fields(r, o);
   finish_options("LunarLander-v3", options, r);
   return o;
 }
 
-LunarLander::LunarLander(LunarLanderOptions options) : options_(options) {
-  // Upstream asserts -12 < gravity < 0 (open interval); config::in_range is closed.
-  if (!(options_.gravity > -12.0 && options_.gravity < 0.0))
-    throw EnvOptionError("LunarLander-v3", {{"gravity", "expected a number in (-12, 0), got " +
-                                                            std::to_string(options_.gravity)}});
-  if (options_.max_episode_steps < 1)
-    throw EnvOptionError("LunarLander-v3", {{"max_episode_steps", "expected an integer >= 1, got " +
-                                                                      std::to_string(options_.max_episode_steps)}});
-}
+LunarLander::LunarLander(LunarLanderOptions options) : options_(options) { check_options("LunarLander-v3", options_); }
 
 std::vector<std::string> LunarLander::action_names() const {
   return {"noop", "left_engine", "main_engine", "right_engine"};

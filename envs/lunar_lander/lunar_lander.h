@@ -11,6 +11,7 @@
 #include "envs/env.h"
 #include "envs/lunar_lander/lunar_world.h"
 #include "envs/numpy_rng/numpy_rng.h"
+#include "fields/field_visitor.h"
 
 namespace mdqn::envs {
 
@@ -21,6 +22,9 @@ struct LunarLanderOptions {
   double wind_power = 15.0;        ///< N, upstream recommends [0, 20]
   double turbulence_power = 1.5;   ///< N*m, upstream recommends [0, 2]
   int64_t max_episode_steps = 1000;  ///< TimeLimit: truncated on this agent step after reset
+
+  /// The option list (`env.options`): the reader, the constructor check and the docs table walk it.
+  void visit(fields::FieldVisitor& v);
 };
 
 /// Reads `gravity`, `enable_wind`, `wind_power`, `turbulence_power`, `max_episode_steps`;

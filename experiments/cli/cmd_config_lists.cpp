@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/agent_config.h"
+#include "envs/registry.h"
 #include "experiments/cli/commands.h"
 #include "fields/field_docs.h"
 #include "models/encoders/encoder_kind.h"
@@ -33,11 +34,21 @@ std::string encoder_kinds_json() {
 }
 
 const std::vector<std::string>& field_sections() {
-  static const std::vector<std::string> names = {"run", "model", "replay", "agent"};
+  static const std::vector<std::string> names = {"run", "env", "model", "replay", "agent"};
   return names;
 }
 
-std::string fields_markdown(const std::string& section) {
+std::string fields_markdown(const std::string& section, const std::string& env_id) {
+  if (section == "env") {
+    if (env_id.empty()) {
+      std::string all;
+      for (const auto& id : envs::registered_ids()) all += (all.empty() ? "" : "\n") + ("### " + id + "\n") + fields_markdown("env", id);
+      return all;
+    }
+    fields::FieldDocs docs("env.options");
+    envs::visit_default_options(env_id, docs);
+    return fields::FieldDocs::header() + docs.rows();
+  }
   fields::FieldDocs docs(section);
   if (section == "run") {
     core::RunConfig defaults;
@@ -60,14 +71,19 @@ std::string fields_markdown(const std::string& section) {
 void add_config_list_commands(CLI::App& config, int& exit_code) {
   auto* f = config.add_subcommand("fields", "Print a section's keys as a Markdown table (type, default, accepted "
                                             "values, meaning), from the same field list the config reader uses");
-  static std::string section;
-  f->add_option("section", section, "run, model, replay or agent (default: all four, each under a heading)")
+  static std::string section, env_id;
+  f->add_option("section", section,
+                "run, env, model, replay or agent (default: all five, each under a heading); env: the options of "
+                "every registered env id, or of --id's")
       ->check(CLI::IsMember(field_sections()));
+  f->add_option("--id", env_id, "with section env: only this env id's options")->check(CLI::IsMember(envs::registered_ids()));
   f->callback([&exit_code] {
+    if (!env_id.empty() && section != "env") throw CLI::ValidationError("--id", "needs section env");
     if (!section.empty()) {
-      std::cout << fields_markdown(section);
+      std::cout << fields_markdown(section, env_id);
     } else {
-      for (const auto& s : field_sections()) std::cout << (s == "run" ? "" : "\n") << "## " << s << "\n" << fields_markdown(s);
+      for (const auto& s : field_sections())
+        std::cout << (s == "run" ? "" : "\n") << "## " << s << "\n" << fields_markdown(s, "");
     }
     exit_code = kExitOk;
   });

@@ -20,10 +20,11 @@ void add_config_command(CLI::App& app, int& exit_code);
 void add_config_list_commands(CLI::App& config, int& exit_code);
 /// The registered encoder kinds as JSON (`mdqn config encoders --json`, scripts/encoder_kinds.json).
 std::string encoder_kinds_json();
-/// The config sections that list their fields: run, model, replay, agent (`mdqn config fields`).
+/// The config sections that list their fields: run, env, model, replay, agent (`mdqn config fields`).
 const std::vector<std::string>& field_sections();
-/// One section's field table in Markdown (`mdqn config fields SECTION`); throws for other names.
-std::string fields_markdown(const std::string& section);
+/// One section's field table in Markdown (`mdqn config fields SECTION`); for env, the options of
+/// `env_id`, or of every registered id under a heading when it is empty. Throws for other names.
+std::string fields_markdown(const std::string& section, const std::string& env_id = "");
 void add_rollout_command(CLI::App& app, int& exit_code);
 void add_train_command(CLI::App& app, int& exit_code);
 void add_sweep_command(CLI::App& app, int& exit_code);

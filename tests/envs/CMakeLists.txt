@@ -8,6 +8,7 @@ mdqn_add_test_binary(mdqn_envs_tests mdqn::envs SOURCES
   lunar_parity_test.cpp
   cartpole_test.cpp
   env_hooks_test.cpp
+  env_option_lists_test.cpp
 )
 # Atari tests only where an ALE backend was configured (cmake/Ale.cmake).
 if(MDQN_HAVE_ALE)
