@@ -6,8 +6,8 @@ namespace mdqn::envs {
 
 namespace {
 
-// "20,30", "20 30" and "[20, 30]" all as the flow list "[20, 30]" (the forms env options took
-// before they were read by the config reader, and still take from scripts and --option).
+// "20,30", "20 30" and "[20, 30]" all as the flow list "[20, 30]": scripts and --option pass
+// number lists in all three forms.
 std::string as_flow_list(const std::string& text) {
   const auto first = text.find_first_not_of(" \t");
   if (first != std::string::npos && text[first] == '[') return text;

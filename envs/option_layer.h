@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include "config/config_fields.h"
 #include "config/config_reader.h"
 #include "envs/env.h"
 #include "fields/field_check.h"
@@ -21,6 +22,16 @@ config::ConfigLayer options_layer(const std::string& env_id, const EnvOptions& o
 /// Reports the keys `reader` never read as unknown, then throws EnvOptionError with every issue
 /// (key and message; the config layer adds file:line) if there is any.
 void finish_options(const std::string& env_id, const EnvOptions& options, config::ConfigReader& reader);
+
+/// Reads `options` into `out` through out's own field list (`visit`), unknown keys refused; throws
+/// EnvOptionError with every issue. `number_lists` as for options_layer.
+template <class Options>
+void read_options(const std::string& env_id, const EnvOptions& options, Options& out,
+                  const std::set<std::string>& number_lists = {}) {
+  config::ConfigReader reader({options_layer(env_id, options, number_lists)});
+  config::decode_fields(reader, out);
+  finish_options(env_id, options, reader);
+}
 
 /// The constructor check: `options` against its own field list (ranges and rules), so an env built
 /// from a hand-made options struct refuses what the reader refuses; throws EnvOptionError.

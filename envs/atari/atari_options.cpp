@@ -2,7 +2,6 @@
 #include <string>
 
 #include "envs/atari/atari_env.h"
-#include "config/config_fields.h"
 #include "envs/option_layer.h"
 
 namespace mdqn::envs {
@@ -46,9 +45,7 @@ AtariOptions parse_atari_options(const std::string& id, const EnvOptions& option
     o.ale.rom_path = it->second;
     rest.erase(it);
   }
-  config::ConfigReader r({options_layer(id, rest)});
-  config::decode_fields(r, o);
-  finish_options(id, rest, r);
+  read_options(id, rest, o);
   return o;
 }
 

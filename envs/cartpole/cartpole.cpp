@@ -6,7 +6,6 @@
 #include <random>
 #include <stdexcept>
 
-#include "config/config_fields.h"
 #include "envs/option_layer.h"
 
 namespace mdqn::envs {
@@ -29,9 +28,7 @@ void CartPoleOptions::visit(fields::FieldVisitor& v) {
 
 CartPoleOptions parse_cartpole_options(const EnvOptions& options) {
   CartPoleOptions o;
-  config::ConfigReader r({options_layer("CartPole-v1", options)});
-  config::decode_fields(r, o);
-  finish_options("CartPole-v1", options, r);
+  read_options("CartPole-v1", options, o);
   return o;
 }
 

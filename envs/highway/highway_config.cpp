@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "config/config_fields.h"
 #include "envs/option_layer.h"
 
 namespace mdqn::envs::highway {
@@ -49,10 +48,7 @@ void HighwayConfig::visit(fields::FieldVisitor& v) {
 
 HighwayConfig highway_config_from_options(const EnvOptions& options) {
   HighwayConfig c;
-  const std::string id = "highway-fast-v0";
-  config::ConfigReader r({options_layer(id, options, {"reward_speed_range"})});
-  config::decode_fields(r, c);
-  finish_options(id, options, r);
+  read_options("highway-fast-v0", options, c, {"reward_speed_range"});
   return c;
 }
 

@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "envs/lunar_lander/lunar_heuristic.h"
-#include "config/config_fields.h"
 #include "envs/option_layer.h"
 
 namespace mdqn::envs {
@@ -30,9 +29,7 @@ void LunarLanderOptions::visit(fields::FieldVisitor& v) {
 
 LunarLanderOptions parse_lunar_lander_options(const EnvOptions& options) {
   LunarLanderOptions o;
-  config::ConfigReader r({options_layer("LunarLander-v3", options)});
-  config::decode_fields(r, o);
-  finish_options("LunarLander-v3", options, r);
+  read_options("LunarLander-v3", options, o);
   return o;
 }
 
