@@ -37,12 +37,14 @@ mkdir -p "$deps"
 for f in "$root"/.device-debs/*.deb; do dpkg -x "$f" "$deps"; done
 
 # The torch folder first in the prefix path: a system LibTorch (Debian's libtorch-dev) must not be
-# found instead. --allow-shlib-undefined: the wheel's CUDA libraries (cuDNN, NCCL, ...) are not
-# here; the GPU machine resolves them at run time.
+# found instead. --allow-shlib-undefined: the wheel's CUDA libraries (cuDNN, NCCL, libcufile, ...)
+# are not here; the GPU machine resolves them at run time. For the same reason the test binaries
+# cannot run here, so Catch2 does not list their cases after linking (MDQN_TEST_DISCOVERY=OFF).
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   "-DCMAKE_PREFIX_PATH=$cache/torch;$cache/torch/share/cmake;$deps/usr" \
   -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_WITH_ALE=OFF -DMDQN_CUDA_ARCHITECTURES=90 \
-  -DCMAKE_EXE_LINKER_FLAGS=-Wl,--allow-shlib-undefined >"$root/build-prebuild/configure.log" 2>&1 ||
+  -DCMAKE_EXE_LINKER_FLAGS=-Wl,--allow-shlib-undefined -DMDQN_TEST_DISCOVERY=OFF \
+  >"$root/build-prebuild/configure.log" 2>&1 ||
   { tail -30 "$root/build-prebuild/configure.log"; exit 1; }
 grep -q "CUDA ops           yes" "$root/build-prebuild/configure.log" ||
   { grep -A12 "configuration summary" "$root/build-prebuild/configure.log"; echo "cuda_prebuild: CUDA ops not enabled" >&2; exit 1; }
