@@ -13,11 +13,25 @@ set(MDQN_ALE_KIND "")
 set(MDQN_ALE_BACKEND "off (MDQN_WITH_ALE=OFF): ALE/Pong-v5 not registered")
 
 if(MDQN_WITH_ALE MATCHES "^(AUTO|NATIVE)$")
-  find_package(ale CONFIG QUIET)
+  # scripts/build-ale.sh (run by setup-deps.sh) installs ALE's C++ library into .deps/ale.
+  find_package(ale CONFIG QUIET HINTS "${PROJECT_SOURCE_DIR}/.deps/ale")
   if(TARGET ale::ale-lib)
     set(MDQN_HAVE_ALE ON)
     set(MDQN_ALE_KIND native)
-    set(MDQN_ALE_BACKEND "native ALE ${ale_VERSION} (${ale_DIR})")
+    # The library ships no ROMs: the default folder is the venv's ale-py's (ale_py/roms), compiled
+    # in; MDQN_ALE_ROM_DIR overrides it at run time, an env's rom_path option for one env.
+    set(MDQN_ALE_ROM_DIR "")
+    execute_process(
+      COMMAND "${MDQN_PYTHON_VENV}/bin/python" -c "import os, ale_py; print(os.path.join(os.path.dirname(ale_py.__file__), 'roms'))"
+      OUTPUT_VARIABLE MDQN_ALE_ROM_DIR OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _rc ERROR_QUIET)
+    if(NOT _rc EQUAL 0)
+      set(MDQN_ALE_ROM_DIR "")
+    endif()
+    set(_roms "ROMs from ${MDQN_ALE_ROM_DIR}")
+    if(MDQN_ALE_ROM_DIR STREQUAL "")
+      set(_roms "no ROM folder: set MDQN_ALE_ROM_DIR or rom_path")
+    endif()
+    set(MDQN_ALE_BACKEND "native ALE ${ale_VERSION} (${ale_DIR}; ${_roms})")
   elseif(MDQN_WITH_ALE STREQUAL "NATIVE")
     message(FATAL_ERROR "MDQN_WITH_ALE=NATIVE but find_package(ale) found no ale::ale-lib "
                         "(install ALE's C++ library and add its prefix to CMAKE_PREFIX_PATH)")

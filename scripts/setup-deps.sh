@@ -13,6 +13,7 @@ debian_packages=(
   libprotobuf-dev protobuf-compiler  # TensorBoard event files (core/tensorboard/event.proto, compiled by protoc)
   python3-venv python3-dev
   pybind11-dev   # embedded-Python ALE backend of envs/atari (ale-py from the venv)
+  zlib1g-dev curl  # scripts/build-ale.sh: ALE's C++ library from ale-py's source release
   python3-torch  # scripts/check_export.py: exported policies load with stock torch.jit.load (1.13, as libtorch-dev)
   clang libclang-rt-14-dev  # scripts/reliability: ASan/UBSan build and libFuzzer (libclang_rt.fuzzer)
 )
@@ -33,6 +34,9 @@ if ((${#missing[@]})); then
 else
   echo "setup-deps: all Debian packages present"
 fi
+
+# ALE's C++ library (.deps/ale), which the Atari envs use ahead of the embedded-Python backend.
+bash "$root/scripts/build-ale.sh"
 
 if [[ "${1:-}" == "--no-python" ]]; then exit 0; fi
 

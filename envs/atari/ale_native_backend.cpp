@@ -1,12 +1,20 @@
 // AleBackend over ALE's own C++ library (find_package(ale) -> ale::ale-lib, ALE >= 0.8: the
-// game_over(with_truncation) / game_truncated() API). Built instead of the ale-py backend when
-// cmake/Ale.cmake finds it. ROMs are not part of the C++ library: `rom_path` or MDQN_ALE_ROM_DIR.
+// game_over(with_truncation) / game_truncated() API; scripts/build-ale.sh builds it from ale-py's
+// source release). Built instead of the ale-py backend when cmake/Ale.cmake finds it. No Python is
+// involved, so envs on different threads emulate in parallel (the ale-py backend takes turns for
+// the interpreter's lock). ROMs are not part of the C++ library: `rom_path`, else
+// $MDQN_ALE_ROM_DIR/<game>.bin, else the folder compiled in (MDQN_ALE_ROM_DIR: the venv's ale-py ROMs).
 #include <ale/ale_interface.hpp>
 
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 
 #include "envs/atari/ale_backend.h"
+
+#ifndef MDQN_ALE_ROM_DIR
+#define MDQN_ALE_ROM_DIR ""
+#endif
 
 namespace mdqn::envs::atari {
 
@@ -17,12 +25,18 @@ class NativeAleBackend final : public AleBackend {
   explicit NativeAleBackend(const AleSettings& s) : settings_(s) {
     if (settings_.rom_path.empty()) {
       // ale-py's layout: <dir>/<game>.bin, e.g. MDQN_ALE_ROM_DIR=.venv/lib/python3.11/site-packages/ale_py/roms
-      if (const char* dir = std::getenv("MDQN_ALE_ROM_DIR"); dir && *dir)
-        settings_.rom_path = std::string(dir) + "/" + settings_.game + ".bin";
-      else
+      const char* env_dir = std::getenv("MDQN_ALE_ROM_DIR");
+      const std::string dir = env_dir && *env_dir ? env_dir : MDQN_ALE_ROM_DIR;
+      if (dir.empty())
         throw std::runtime_error("ALE (native backend): no ROM for '" + settings_.game +
                                  "': set env option rom_path, or MDQN_ALE_ROM_DIR to a folder holding " +
                                  settings_.game + ".bin (ALE's C++ library ships no ROMs)");
+      settings_.rom_path = dir + "/" + settings_.game + ".bin";
+      if (!std::filesystem::exists(settings_.rom_path))
+        throw std::runtime_error("ALE (native backend): no ROM " + settings_.rom_path + " (" +
+                                 (env_dir && *env_dir ? "from MDQN_ALE_ROM_DIR" : "the build's ROM folder") +
+                                 "); set MDQN_ALE_ROM_DIR to a folder holding " + settings_.game +
+                                 ".bin, or the env option rom_path");
     }
     ale::Logger::setMode(ale::Logger::Error);
   }

@@ -26,6 +26,7 @@ if(MDQN_HAVE_ALE)
   else()
     add_library(mdqn_envs_ale STATIC ${CMAKE_CURRENT_LIST_DIR}/ale_native_backend.cpp)
     target_link_libraries(mdqn_envs_ale PRIVATE ale::ale-lib)
+    target_compile_definitions(mdqn_envs_ale PRIVATE MDQN_ALE_ROM_DIR="${MDQN_ALE_ROM_DIR}")
     # ALE's exported target adds only <prefix>/include/ale, but its headers include "ale/...".
     get_target_property(_mdqn_ale_inc ale::ale-lib INTERFACE_INCLUDE_DIRECTORIES)
     foreach(_dir IN LISTS _mdqn_ale_inc)

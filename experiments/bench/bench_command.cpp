@@ -54,6 +54,11 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     add_common(c);
     if (!b.large.empty()) c->add_flag("--large", options.large, b.large);
     const bool population = b.name == "population";
+    if (b.name == "env")
+      c->add_option("--members", options.members,
+                    "envs P of the lockstep rows, e.g. --members 4,16 (default: one per core, at most 4)")
+          ->delimiter(',')
+          ->check(CLI::Range(int64_t{2}, int64_t{1024}));
     if (population) {
       add_population(c);
       c->add_flag("--child", population_child, "one run of the separate-processes side (used by the benchmark itself)")

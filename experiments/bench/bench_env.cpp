@@ -2,6 +2,9 @@
 // policy (one thread, resets included), and in the same invocation the upstream Python env's
 // rate through scripts/bench/upstream_env_sps.py, with the ratio. Wall and thread-CPU rates are
 // both reported: on a shared machine the CPU-time ratio is the fairer comparison.
+// Then the population actor's env phase: P envs stepped in lockstep on the trainer's WorkerPool
+// (one thread each) against the same P envs stepped by one thread, rounds alternating; the ratio
+// is how well that env's steps run in parallel (an env that serialises on a lock stays near 1x).
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -10,9 +13,12 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "core/worker_pool.h"
 #include "envs/numpy_rng/numpy_rng.h"
 #include "envs/registry.h"
 #include "experiments/bench/benchmarks.h"
@@ -71,6 +77,73 @@ Rates measure(envs::Env& env, int samples, double seconds_per_sample) {
 
 BenchRow rate_row(const std::string& name, const std::vector<double>& v) {
   return summary_row(name, v, "steps/s");
+}
+
+// P envs of `id`, each with its own policy stream and reset seeds, stepped one lockstep at a time.
+struct Lockstep {
+  std::vector<std::unique_ptr<envs::Env>> envs;
+  std::vector<envs::NumpyRng> rngs;
+  std::vector<uint64_t> seeds;
+
+  Lockstep(const std::string& id, int p) {
+    for (int i = 0; i < p; ++i) {
+      envs.push_back(envs::make(id));
+      rngs.emplace_back(static_cast<uint64_t>(i));
+      seeds.push_back(static_cast<uint64_t>(i) << 32);
+      envs.back()->reset(seeds.back()++);
+    }
+  }
+  void step(size_t i, int64_t rounds) { run_steps(*envs[i], rngs[i], seeds[i], rounds); }
+};
+
+// Aggregate env steps/s of `rounds` lockstep steps of every env: one thread stepping them all in
+// turn, or the pool stepping them at once (the population trainer's for_members).
+double lockstep_rate(Lockstep& ls, core::WorkerPool* pool, int64_t rounds) {
+  const int64_t p = static_cast<int64_t>(ls.envs.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int64_t r = 0; r < rounds; ++r) {
+    if (pool)
+      pool->run(p, [&](int64_t i) { ls.step(static_cast<size_t>(i), 1); });
+    else
+      for (int64_t i = 0; i < p; ++i) ls.step(static_cast<size_t>(i), 1);
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return static_cast<double>(rounds * p) / std::max(s, 1e-9);
+}
+
+void add_lockstep_rows(BenchReport& r, const std::string& id, int p, int samples, double seconds_per_sample) {
+  Lockstep ls(id, p);
+  core::WorkerPool pool(p);
+  int64_t rounds = 4;  // calibrated on the one-thread side, the slower one
+  for (;;) {
+    const double rate = lockstep_rate(ls, nullptr, rounds);
+    const double s = static_cast<double>(rounds * p) / rate;
+    if (s >= seconds_per_sample / 4 || rounds > (int64_t{1} << 28)) {
+      rounds = std::max<int64_t>(1, static_cast<int64_t>(static_cast<double>(rounds) * seconds_per_sample / std::max(s, 1e-9)));
+      break;
+    }
+    rounds *= 4;
+  }
+  std::vector<double> one, many, ratios;
+  for (int i = 0; i < samples; ++i) {
+    one.push_back(lockstep_rate(ls, nullptr, rounds));
+    many.push_back(lockstep_rate(ls, &pool, rounds));
+    ratios.push_back(many.back() / one.back());
+  }
+  const std::string n = std::to_string(p);
+  r.rows.push_back(rate_row(n + " envs in lockstep, one thread (wall clock, all envs)", one));
+  r.rows.push_back(rate_row(n + " envs in lockstep, " + n + " threads (wall clock, all envs)", many));
+  r.ratios.push_back({n + " threads / one thread (median of paired rounds; ideal " + n + "x on " + n + " idle cores)",
+                      median(ratios), "", true});
+}
+
+// --members, else one env per core up to 4 (none on one core).
+std::vector<int> lockstep_sizes(const BenchOptions& o) {
+  std::vector<int> sizes;
+  for (int64_t p : o.members) sizes.push_back(static_cast<int>(p));
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (sizes.empty() && cores >= 2) sizes.push_back(std::min(cores, 4));
+  return sizes;
 }
 
 // The repository root: $MDQN_ROOT, else the first parent of the working directory or of the
@@ -168,6 +241,8 @@ std::vector<BenchReport> bench_env(const BenchOptions& o) {
     } else if (o.vs_python) {
       r.notes.push_back("--vs-python was requested but the upstream run is unavailable (see above)");
     }
+    for (int p : lockstep_sizes(o)) add_lockstep_rows(r, id, p, samples, o.quick ? 0.05 : 0.1);
+    r.notes.push_back("lockstep rows: " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads");
     reports.push_back(std::move(r));
   }
   return reports;
