@@ -4,9 +4,11 @@
 # machine's own CUDA LibTorch, run the [cuda] tests (the models' and the learner's),
 # compute-sanitizer on one case, the CUDA scan and update benchmarks and optionally a short
 # GPU-vs-CPU training run. Logs go to $OUT (or ./out-gpu).
-# Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe] [pong] [popbench] [sweeps] [table2]
+# Usage: bash scripts/cuda_device_run.sh [tests] [sanitize] [bench] [train] [probe] [envbench] [pong] [popbench] [sweeps] [table2]
 #   (default: the first four; probe prints what an ALE/Pong build there would need; pong trains
-#   experiments/configs/pong.yaml on the GPU: ale-py travels as a wheel in .whl, see below;
+#   experiments/configs/pong.yaml on the GPU: with a prebuilt that links ALE's C++ library, else
+#   ale-py travels as a wheel in .whl, see below; envbench runs `mdqn bench env` on Pong with P envs
+#   in lockstep on this machine's cores;
 #   popbench runs `mdqn bench population` with CUDA graphs (MDQN_POPBENCH_ARGS adds flags, e.g.
 #   "--model mamba"; MDQN_POPBENCH_EAGER=1 also runs it eagerly, MDQN_POPBENCH_GRAPH=0 skips the graphed run); sweeps runs the sweeps of MDQN_SWEEPS (table2: the
 #   Table 2 sweep) as populations on the GPU and brings back their runs' small files as $OUT/sweeps.tar.gz)
@@ -33,7 +35,8 @@ build="$root/build-gpu"
 # scripts/cuda_prebuild.sh (dir/mdqn, dir/tests/models/mdqn_models_tests), carried with the tree.
 # They save the build's device time; if they do not load here, the script builds as usual.
 prebuilt=0
-if [[ -n "${MDQN_PREBUILT:-}" ]] && ! has pong; then
+# The Pong stage takes a prebuilt only if it has an ALE (the native one; see cuda_prebuild.sh).
+if [[ -n "${MDQN_PREBUILT:-}" ]] && { ! has pong || [[ -d "$MDQN_PREBUILT/roms" ]]; }; then
   # torch/lib, and pip's CUDA runtime libraries (nvidia/*/lib, e.g. nvidia/cu13/lib), which torch
   # finds through its RPATH but the binaries, which need libcudart themselves, do not.
   torch_libs="$(python3 -c 'import glob, os, torch; t = os.path.dirname(torch.__file__); print(":".join([t + "/lib"] + glob.glob(os.path.dirname(t) + "/nvidia/*/lib")))')"
@@ -44,12 +47,14 @@ if [[ -n "${MDQN_PREBUILT:-}" ]] && ! has pong; then
        grep -qE "^[1-9][0-9]* matching test cases" "$out/prebuilt.log"; }; then
     build="$(cd "$MDQN_PREBUILT" && pwd)"; prebuilt=1
     echo "using the prebuilt binaries in $build"
+    # A prebuilt with ALE's C++ library (scripts/build-ale.sh) carries its ROMs.
+    [[ -d "$build/roms" ]] && export MDQN_ALE_ROM_DIR="$build/roms"
   else
     echo "prebuilt binaries in $MDQN_PREBUILT do not run here; building:"; tail -3 "$out/prebuilt.log"
   fi
 fi
 ale_flags=(-DMDQN_WITH_ALE=OFF)
-if has pong; then
+if has pong && ((!prebuilt)); then
   # That machine has no registry: ale-py 0.12 (ALE + ROMs) comes as a cp312 wheel in .whl, installed
   # under /tmp/site. cmake/Ale.cmake probes "<venv>/bin/python -c 'import ale_py'", so a one-line
   # wrapper stands in for a venv; the embeddable libpython is the system one the torch venv is based
@@ -202,6 +207,14 @@ if { has sweeps || has table2; } && [[ -x "$build/mdqn" ]]; then
   (cd "$runs_dir" && tar czf "$out/sweeps.tar.gz" --exclude='checkpoint*' --exclude='model.pt' \
      --exclude='stdout.log' --exclude='*.tmp*' .) && ls -la "$out/sweeps.tar.gz"
 fi
+if has envbench && [[ -x "$build/mdqn" ]]; then
+  # The population actor's env phase on this machine's cores: P Pong envs in lockstep on the
+  # trainer's thread pool against one thread (needs a build with an ALE; MDQN_ENVBENCH_MEMBERS: P).
+  box 120 "$build/mdqn" bench env --env "${MDQN_ENVBENCH_ENV:-ALE/Pong-v5}" --members "${MDQN_ENVBENCH_MEMBERS:-4,16}" \
+    --json "$out/bench_env.json" >"$out/bench_env.log" 2>&1
+  echo "bench env rc=$?"
+  cat "$out/bench_env.log"
+fi
 if has pong && [[ -x "$build/mdqn" ]]; then
   # The authors' preset, cut to what the lease allows: MDQN_PONG_STEPS steps inside MDQN_PONG_SECONDS.
   # No evaluation (it would eat the budget); checkpoints every 10k steps also flush metrics.csv, so a
@@ -225,10 +238,11 @@ if has pong && [[ -x "$build/mdqn" ]]; then
     done
     targets+=("${dirs[@]}")
   fi
+  pong_start=$SECONDS
   box "$pong_seconds" "$build/mdqn" train "${targets[@]}" --set run.device=cuda \
     --set run.total_steps="${MDQN_PONG_STEPS:-60000}" --set run.eval_every=0 --set run.eval_episodes=1 --set run.checkpoint_every=10000 \
     $fresh_flag ${MDQN_PONG_SETS:-} >>"$out/pong_train.log" 2>&1
-  echo "pong train rc=$?"
+  echo "pong train rc=$? in $((SECONDS - pong_start)) s"
   tail -c 1500 "$out/pong_train.log"
   f=$(find "$pong_runs/pong_gpu" -name metrics.csv | head -1)
   [[ -n "$f" ]] && cp "$f" "$out/pong_metrics.csv" && wc -l "$out/pong_metrics.csv" && tail -3 "$out/pong_metrics.csv"

@@ -40,9 +40,13 @@ for f in "$root"/.device-debs/*.deb; do dpkg -x "$f" "$deps"; done
 # found instead. --allow-shlib-undefined: the wheel's CUDA libraries (cuDNN, NCCL, libcufile, ...)
 # are not here; the GPU machine resolves them at run time. For the same reason the test binaries
 # cannot run here, so Catch2 does not list their cases after linking (MDQN_TEST_DISCOVERY=OFF).
+# ALE's C++ library, when scripts/build-ale.sh has built it (.deps/ale), links in as well: the GPU
+# machine then runs the Atari envs with no Python at all, from the ROMs copied into $dest/roms.
+ale=OFF
+[[ -f "$root/.deps/ale/lib/cmake/ale/ale-config.cmake" ]] && ale=NATIVE
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   "-DCMAKE_PREFIX_PATH=$cache/torch;$cache/torch/share/cmake;$deps/usr" \
-  -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_WITH_ALE=OFF -DMDQN_CUDA_ARCHITECTURES=90 \
+  -DMDQN_WITH_CUDA_OPS=ON -DMDQN_WITH_RENDER=OFF -DMDQN_WITH_ALE=$ale -DMDQN_CUDA_ARCHITECTURES=90 \
   -DCMAKE_EXE_LINKER_FLAGS=-Wl,--allow-shlib-undefined -DMDQN_TEST_DISCOVERY=OFF \
   >"$root/build-prebuild/configure.log" 2>&1 ||
   { tail -30 "$root/build-prebuild/configure.log"; exit 1; }
@@ -56,6 +60,10 @@ strip -o "$dest/mdqn" "$build/mdqn"
 strip -o "$dest/tests/models/mdqn_models_tests" "$build/tests/models/mdqn_models_tests"
 strip -o "$dest/tests/core/mdqn_core_tests" "$build/tests/core/mdqn_core_tests"
 strip -o "$dest/tests/replay/mdqn_replay_tests" "$build/tests/replay/mdqn_replay_tests"
+if [[ $ale == NATIVE ]]; then
+  roms="$(grep -o 'ROMs from [^)]*' "$root/build-prebuild/configure.log" | sed 's/^ROMs from //')"
+  mkdir -p "$dest/roms" && cp "$roms/pong.bin" "$dest/roms/"
+fi
 git -C "$root" describe --always --dirty >"$dest/commit.txt"
 du -sh "$dest"
 echo "cuda_prebuild: carry .gpu-prebuilt and run MDQN_PREBUILT=.gpu-prebuilt bash scripts/cuda_device_run.sh tests bench"
