@@ -72,4 +72,12 @@ std::vector<std::string> registered_ids() {
 
 void visit_default_options(const std::string& id, fields::FieldVisitor& visitor) { entry(id).visit_defaults(visitor); }
 
+std::string atari_backend() {
+#ifdef MDQN_HAVE_ALE
+  return atari::ale_backend_name();
+#else
+  return "not built: ALE/Pong-v5 not registered (the configure summary's `ALE (Pong)` line says why)";
+#endif
+}
+
 }  // namespace mdqn::envs

@@ -17,6 +17,10 @@ std::unique_ptr<Env> make(const std::string& id, const EnvOptions& options = {})
 /// Registered ids, sorted.
 std::vector<std::string> registered_ids();
 
+/// The ALE backend the Atari ids run on, e.g. "ALE 0.12.1 C++ library (ROMs in ...)", or why they
+/// are not registered. Starts no emulator.
+std::string atari_backend();
+
 /// Walks the option list of `id` over its defaults (the docs table, `mdqn config fields env`).
 /// An unknown id throws as make() does.
 void visit_default_options(const std::string& id, fields::FieldVisitor& visitor);

@@ -29,6 +29,7 @@ check "mdqn --help" 0 "$mdqn" --help
 contains "help lists config" "config"
 check "mdqn version" 0 "$mdqn" version
 contains "version reports BLAS" "BLAS"
+contains "version reports the ALE backend" "ALE       "
 check "no subcommand is an error" 2 "$mdqn"
 check "unknown subcommand" 2 "$mdqn" frobnicate
 

@@ -57,6 +57,9 @@ class AleBackend {
   virtual const uint8_t* prev_screen() const = 0;
 };
 
+/// What make_ale_backend builds, for `mdqn version`; starts nothing.
+std::string ale_backend_name();
+
 /// The backend this build was configured with; throws std::runtime_error with the reason when the
 /// emulator cannot start (ale-py missing at run time, unreadable ROM, ...).
 std::unique_ptr<AleBackend> make_ale_backend(const AleSettings& settings);

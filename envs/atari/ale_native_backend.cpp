@@ -114,6 +114,14 @@ class NativeAleBackend final : public AleBackend {
 
 }  // namespace
 
+std::string ale_backend_name() {
+  const char* env_dir = std::getenv("MDQN_ALE_ROM_DIR");
+  const std::string roms = env_dir && *env_dir ? std::string(env_dir) + " from MDQN_ALE_ROM_DIR"
+                           : *MDQN_ALE_ROM_DIR  ? std::string(MDQN_ALE_ROM_DIR)
+                                                : std::string("none: set MDQN_ALE_ROM_DIR or rom_path");
+  return std::string("ALE ") + ALE_VERSION + " C++ library, no Python (ROMs: " + roms + ")";
+}
+
 std::unique_ptr<AleBackend> make_ale_backend(const AleSettings& settings) {
   return std::make_unique<NativeAleBackend>(settings);
 }

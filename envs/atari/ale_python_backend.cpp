@@ -229,6 +229,13 @@ class PythonAleBackend final : public AleBackend {
 
 }  // namespace
 
+std::string ale_backend_name() {
+  std::string dirs;
+  for (const auto& d : site_packages_dirs()) dirs += (dirs.empty() ? "" : ":") + d;
+  return "ale-py through an embedded CPython; envs take turns for its lock (site-packages: " +
+         (dirs.empty() ? std::string("none") : dirs) + ")";
+}
+
 std::unique_ptr<AleBackend> make_ale_backend(const AleSettings& settings) {
   return std::make_unique<PythonAleBackend>(settings);
 }

@@ -5,13 +5,14 @@
 #include <opencv2/core/version.hpp>
 #endif
 
+#include "envs/registry.h"
 #include "experiments/cli/commands.h"
 #include "models/build_info.h"
 
 namespace mdqn::experiments {
 
 void add_version_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("version", "Print mdqn, LibTorch, CUDA, BLAS, Box2D and OpenCV versions");
+  auto* cmd = app.add_subcommand("version", "Print mdqn, LibTorch, CUDA, BLAS, Box2D, OpenCV and ALE versions");
   cmd->callback([&exit_code] {
     const models::TorchInfo t = models::torch_info();
     std::cout << "mdqn      " << MDQN_VERSION << "\n"
@@ -21,10 +22,11 @@ void add_version_command(CLI::App& app, int& exit_code) {
               << "BLAS      " << t.blas << "\n"
               << "Box2D     " << b2_version.major << "." << b2_version.minor << "." << b2_version.revision << "\n"
 #ifdef CV_VERSION
-              << "OpenCV    " << CV_VERSION << "\n";
+              << "OpenCV    " << CV_VERSION << "\n"
 #else
-              << "OpenCV    not built (rendering and videos off)\n";
+              << "OpenCV    not built (rendering and videos off)\n"
 #endif
+              << "ALE       " << envs::atari_backend() << "\n";
     exit_code = kExitOk;
   });
 }
