@@ -21,20 +21,23 @@ TEST_CASE("stop_when_parent_exits: a SIGKILL of the parent ends the child with S
     const pid_t self = ::getpid();
     const pid_t child = ::fork();
     if (child == 0) {
+      // As in a real run process: SIGTERM's default action, not the handler Catch installed in
+      // this binary (which would report a failure from the forked copy and print its totals).
+      std::signal(SIGTERM, SIG_DFL);
       mdqn::experiments::stop_when_parent_exits(self);
-      const char ready = 1;
-      if (::write(pipe_fds[1], &ready, 1) != 1) _exit(3);
+      // The child alone writes, once: its pid is also the "ready" signal (one write below
+      // PIPE_BUF is atomic, so it cannot interleave with anything).
+      const pid_t me = ::getpid();
+      if (::write(pipe_fds[1], &me, sizeof(me)) != sizeof(me)) _exit(3);
       ::sleep(60);  // "trains" until the signal
       _exit(0);
     }
-    if (::write(pipe_fds[1], &child, sizeof(child)) != sizeof(child)) _exit(3);
     ::pause();
     _exit(0);
   }
   pid_t child = 0;
-  char ready = 0;
   REQUIRE(::read(pipe_fds[0], &child, sizeof(child)) == sizeof(child));
-  REQUIRE(::read(pipe_fds[0], &ready, 1) == 1);
+  REQUIRE(child > 0);
   ::kill(parent, SIGKILL);
   int status = 0;
   REQUIRE(::waitpid(parent, &status, 0) == parent);
