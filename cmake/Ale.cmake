@@ -20,7 +20,6 @@ if(MDQN_WITH_ALE MATCHES "^(AUTO|NATIVE)$")
     set(MDQN_ALE_KIND native)
     # The library ships no ROMs: the default folder is the venv's ale-py's (ale_py/roms), compiled
     # in; MDQN_ALE_ROM_DIR overrides it at run time, an env's rom_path option for one env.
-    set(MDQN_ALE_ROM_DIR "")
     execute_process(
       COMMAND "${MDQN_PYTHON_VENV}/bin/python" -c "import os, ale_py; print(os.path.join(os.path.dirname(ale_py.__file__), 'roms'))"
       OUTPUT_VARIABLE MDQN_ALE_ROM_DIR OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _rc ERROR_QUIET)

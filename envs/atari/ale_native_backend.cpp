@@ -20,21 +20,31 @@ namespace mdqn::envs::atari {
 
 namespace {
 
+// Where ROMs are looked up when an env names no rom_path: $MDQN_ALE_ROM_DIR, else the folder the
+// build compiled in ("" when it has none).
+struct RomFolder {
+  std::string dir;
+  bool from_env = false;
+};
+RomFolder rom_folder() {
+  if (const char* env_dir = std::getenv("MDQN_ALE_ROM_DIR"); env_dir && *env_dir) return {env_dir, true};
+  return {MDQN_ALE_ROM_DIR, false};
+}
+
 class NativeAleBackend final : public AleBackend {
  public:
   explicit NativeAleBackend(const AleSettings& s) : settings_(s) {
     if (settings_.rom_path.empty()) {
       // ale-py's layout: <dir>/<game>.bin, e.g. MDQN_ALE_ROM_DIR=.venv/lib/python3.11/site-packages/ale_py/roms
-      const char* env_dir = std::getenv("MDQN_ALE_ROM_DIR");
-      const std::string dir = env_dir && *env_dir ? env_dir : MDQN_ALE_ROM_DIR;
-      if (dir.empty())
+      const RomFolder roms = rom_folder();
+      if (roms.dir.empty())
         throw std::runtime_error("ALE (native backend): no ROM for '" + settings_.game +
                                  "': set env option rom_path, or MDQN_ALE_ROM_DIR to a folder holding " +
                                  settings_.game + ".bin (ALE's C++ library ships no ROMs)");
-      settings_.rom_path = dir + "/" + settings_.game + ".bin";
+      settings_.rom_path = roms.dir + "/" + settings_.game + ".bin";
       if (!std::filesystem::exists(settings_.rom_path))
         throw std::runtime_error("ALE (native backend): no ROM " + settings_.rom_path + " (" +
-                                 (env_dir && *env_dir ? "from MDQN_ALE_ROM_DIR" : "the build's ROM folder") +
+                                 (roms.from_env ? "from MDQN_ALE_ROM_DIR" : "the build's ROM folder") +
                                  "); set MDQN_ALE_ROM_DIR to a folder holding " + settings_.game +
                                  ".bin, or the env option rom_path");
     }
@@ -115,11 +125,11 @@ class NativeAleBackend final : public AleBackend {
 }  // namespace
 
 std::string ale_backend_name() {
-  const char* env_dir = std::getenv("MDQN_ALE_ROM_DIR");
-  const std::string roms = env_dir && *env_dir ? std::string(env_dir) + " from MDQN_ALE_ROM_DIR"
-                           : *MDQN_ALE_ROM_DIR  ? std::string(MDQN_ALE_ROM_DIR)
+  const RomFolder roms = rom_folder();
+  const std::string where = roms.from_env      ? roms.dir + " from MDQN_ALE_ROM_DIR"
+                            : !roms.dir.empty() ? roms.dir
                                                 : std::string("none: set MDQN_ALE_ROM_DIR or rom_path");
-  return std::string("ALE ") + ALE_VERSION + " C++ library, no Python (ROMs: " + roms + ")";
+  return std::string("ALE ") + ALE_VERSION + " C++ library, no Python (ROMs: " + where + ")";
 }
 
 std::unique_ptr<AleBackend> make_ale_backend(const AleSettings& settings) {

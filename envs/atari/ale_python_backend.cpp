@@ -106,9 +106,15 @@ void ensure_interpreter() {
   });
 }
 
-std::string python_error(const char* what, const std::exception& e) {
+// site_packages_dirs() as one ':'-separated list, "" when there are none.
+std::string site_packages_list() {
   std::string dirs;
   for (const auto& d : site_packages_dirs()) dirs += (dirs.empty() ? "" : ":") + d;
+  return dirs;
+}
+
+std::string python_error(const char* what, const std::exception& e) {
+  const std::string dirs = site_packages_list();
   return std::string("ALE (ale-py backend): ") + what + " failed: " + e.what() +
          "\n  site-packages searched first: " + (dirs.empty() ? "(none)" : dirs) +
          " (set MDQN_PYTHON_SITE_PACKAGES, or run scripts/setup-deps.sh to install ale-py)";
@@ -230,8 +236,7 @@ class PythonAleBackend final : public AleBackend {
 }  // namespace
 
 std::string ale_backend_name() {
-  std::string dirs;
-  for (const auto& d : site_packages_dirs()) dirs += (dirs.empty() ? "" : ":") + d;
+  const std::string dirs = site_packages_list();
   return "ale-py through an embedded CPython; envs take turns for its lock (site-packages: " +
          (dirs.empty() ? std::string("none") : dirs) + ")";
 }

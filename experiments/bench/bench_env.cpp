@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -46,22 +47,26 @@ void run_steps(envs::Env& env, envs::NumpyRng& rng, uint64_t& seed, int64_t step
   }
 }
 
+// The repeat count n that makes one sample last about `seconds_per_sample`: n grows 4x from `start`
+// until run(n) (its wall seconds) takes a quarter of that or n passes `cap`, then scales linearly.
+int64_t calibrated_count(int64_t start, int64_t cap, double seconds_per_sample,
+                         const std::function<double(int64_t)>& run) {
+  for (int64_t n = start;; n *= 4) {
+    const double s = run(n);
+    if (s >= seconds_per_sample / 4 || n > cap)
+      return std::max<int64_t>(1, static_cast<int64_t>(static_cast<double>(n) * seconds_per_sample / std::max(s, 1e-9)));
+  }
+}
+
 Rates measure(envs::Env& env, int samples, double seconds_per_sample) {
   envs::NumpyRng rng(0);
   uint64_t seed = 0;
   env.reset(seed++);
-  // Calibrate the block size so that one sample lasts about seconds_per_sample.
-  int64_t block = 16;
-  for (;;) {
+  const int64_t block = calibrated_count(16, int64_t{1} << 30, seconds_per_sample, [&](int64_t n) {
     const auto t0 = std::chrono::steady_clock::now();
-    run_steps(env, rng, seed, block);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (s >= seconds_per_sample / 4 || block > (int64_t{1} << 30)) {
-      block = std::max<int64_t>(1, static_cast<int64_t>(static_cast<double>(block) * seconds_per_sample / std::max(s, 1e-9)));
-      break;
-    }
-    block *= 4;
-  }
+    run_steps(env, rng, seed, n);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
   Rates r;
   for (int i = 0; i < samples; ++i) {
     const double c0 = thread_cpu_seconds();
@@ -114,16 +119,10 @@ double lockstep_rate(Lockstep& ls, core::WorkerPool* pool, int64_t rounds) {
 void add_lockstep_rows(BenchReport& r, const std::string& id, int p, int samples, double seconds_per_sample) {
   Lockstep ls(id, p);
   core::WorkerPool pool(p);
-  int64_t rounds = 4;  // calibrated on the one-thread side, the slower one
-  for (;;) {
-    const double rate = lockstep_rate(ls, nullptr, rounds);
-    const double s = static_cast<double>(rounds * p) / rate;
-    if (s >= seconds_per_sample / 4 || rounds > (int64_t{1} << 28)) {
-      rounds = std::max<int64_t>(1, static_cast<int64_t>(static_cast<double>(rounds) * seconds_per_sample / std::max(s, 1e-9)));
-      break;
-    }
-    rounds *= 4;
-  }
+  // Calibrated on the one-thread side, the slower one.
+  const int64_t rounds = calibrated_count(4, int64_t{1} << 28, seconds_per_sample, [&](int64_t n) {
+    return static_cast<double>(n * p) / lockstep_rate(ls, nullptr, n);
+  });
   std::vector<double> one, many, ratios;
   for (int i = 0; i < samples; ++i) {
     one.push_back(lockstep_rate(ls, nullptr, rounds));
